@@ -1,0 +1,55 @@
+"""Command-line entry point: ``pinprbm <command> ...``.
+
+Each command lives in its own module of :mod:`pinprbm.commands` and defines ``NAME``,
+``HELP``, ``add_arguments(parser)`` and ``run(args) -> int``. Errors of pinprbm end the
+program with one line on standard error and exit status 2, never with a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import pkgutil
+import sys
+
+from . import __version__, commands
+from .errors import PinprbmError
+
+
+def _command_modules():
+    for info in sorted(pkgutil.iter_modules(commands.__path__), key=lambda i: i.name):
+        if not info.name.startswith("_"):
+            yield importlib.import_module(f"{commands.__name__}.{info.name}")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """Return the argument parser with one sub-command per module of pinprbm.commands."""
+    parser = argparse.ArgumentParser(
+        prog="pinprbm",
+        description="Passive exoskeletons with flexible spring elements on a human body.",
+    )
+    parser.add_argument("--version", action="version", version=f"pinprbm {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    for module in _command_modules():
+        command = sub.add_parser(module.NAME, help=module.HELP, description=module.HELP)
+        module.add_arguments(command)
+        command.set_defaults(run=module.run)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the command line; return the exit status."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.run(args) or 0)
+    except PinprbmError as error:
+        print(f"pinprbm {args.command}: error: {error}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"pinprbm {args.command}: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

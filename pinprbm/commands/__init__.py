@@ -1,0 +1,1 @@
+"""Sub-commands of the ``pinprbm`` command line, one module each (see :mod:`pinprbm.cli`)."""

@@ -1,0 +1,477 @@
+"""Static equilibrium of the free joints: SQP steps on the potential energy, solved by proxsuite.
+
+The equilibrium is a minimum of the potential energy U(x) (springs, gravity, dead loads,
+bushings) over the free joints' coordinates x, the other joints held, subject to equality
+constraints c_E(x) = 0, inequality constraints c_I(x) <= 0 and bounds on x. Each SQP step
+solves the QP
+
+    minimise    1/2 dx^T H dx + g^T dx
+    subject to  J_E dx = -c_E,   J_I dx <= -c_I,   max(lb - x, -D) <= dx <= min(ub - x, D),
+
+with g = grad U, H the Hessian of the Lagrangian U + y . c (spring stiffness plus load and
+constraint curvature), J the constraint Jacobians, D a trust region [rad] (scaled for
+prismatic joints). H is made convex on the constraints' null space before the QP; the step is
+accepted by a backtracking line search on the l1 merit U + rho |c|_1. At a stationary point
+whose reduced Hessian has a negative eigenvalue (an unstable equilibrium such as a straight
+beam under axial compression) the solver steps along that direction and goes on, unless told
+to stop there. The minimum eigenvalue of the reduced Hessian is always reported.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+import pinocchio as pin
+import proxsuite
+
+from .constraints import Constraint, LinearConstraint
+from .errors import InvalidInputError, NotConvergedError
+from .kinematics import Evaluation
+from .potential import Gravity, PotentialTerm, Springs
+from .springs import SpringJoint, joint_id, one_dof_index
+
+PRISMATIC_TRUST_SCALE = 0.1  # [m per rad] of trust region for prismatic free joints
+
+
+@dataclass
+class SolverOptions:
+    """Settings of the SQP solve.
+
+    Attributes:
+        tolerance: Stationarity tolerance on the reduced gradient [N m or N].
+        constraint_tolerance: Tolerance on constraint violation [m or rad].
+        max_iterations: SQP iterations before giving up.
+        trust_region: Initial step bound per revolute joint [rad].
+        max_trust_region: Largest step bound [rad].
+        escape_unstable: Step off an unstable stationary point (True), or return it reported
+            as unstable (False).
+        respect_joint_limits: Bound the free joints by the model's position limits.
+    """
+
+    tolerance: float = 1e-8
+    constraint_tolerance: float = 1e-10
+    max_iterations: int = 200
+    trust_region: float = 0.5
+    max_trust_region: float = 2.0
+    escape_unstable: bool = True
+    respect_joint_limits: bool = False
+
+
+@dataclass
+class Equilibrium:
+    """Result of an equilibrium solve.
+
+    Attributes:
+        q: Configuration at equilibrium (held joints as given).
+        iterations: SQP iterations made.
+        residual: Norm of the reduced gradient grad U + J^T y over the free joints [N m].
+        constraint_violation: Largest constraint violation [m or rad].
+        multipliers: Multiplier y of each constraint by name (sign convention in
+            :mod:`pinprbm.constraints`); ``"bounds"`` holds those of the free joints' bounds.
+        min_eigenvalue: Smallest eigenvalue of the Hessian of the Lagrangian on the null space
+            of the active constraints [N m / rad]; positive means a stable equilibrium.
+        stable: Whether `min_eigenvalue` is positive (beyond round-off).
+        energy: Potential energy [J].
+        free_joints: Names of the free joints, the order of `gradient`.
+        escapes: How often the solver stepped off an unstable stationary point.
+    """
+
+    q: np.ndarray
+    iterations: int
+    residual: float
+    constraint_violation: float
+    multipliers: dict[str, np.ndarray]
+    min_eigenvalue: float
+    stable: bool
+    energy: float
+    free_joints: tuple[str, ...]
+    escapes: int = 0
+    history: list[float] = field(default_factory=list, repr=False)
+
+
+class EquilibriumProblem:
+    """The free joints, energy terms and constraints of one model.
+
+    Args:
+        model: Pinocchio model (gravity from ``model.gravity``).
+        free_joints: Names of the one-DoF joints to solve for; the others are held.
+        springs: Spring joints (anywhere in the model; those on held joints add a constant).
+        terms: Further potential terms (dead loads, bushings).
+        constraints: Equality and inequality constraints.
+        gravity: Include gravity of the model's bodies.
+    """
+
+    def __init__(
+        self,
+        model: pin.Model,
+        free_joints: Sequence[str],
+        springs: Sequence[SpringJoint] = (),
+        terms: Sequence[PotentialTerm] = (),
+        constraints: Sequence[Constraint] = (),
+        gravity: bool = True,
+    ):
+        self.model = model
+        self.data = model.createData()
+        indices = sorted(
+            (one_dof_index(model, name)[1], one_dof_index(model, name)[0], name)
+            for name in dict.fromkeys(free_joints)
+        )
+        if not indices:
+            raise InvalidInputError("an equilibrium needs at least one free joint")
+        self.free_joints = tuple(name for _, _, name in indices)
+        self.free_v = np.array([v for v, _, _ in indices], dtype=int)
+        self.free_q = np.array([q for _, q, _ in indices], dtype=int)
+        self.springs = Springs(model, springs)
+        self.terms: list[PotentialTerm] = [self.springs, *terms]
+        if gravity and np.any(model.gravity.linear) and any(i.mass > 0 for i in model.inertias):
+            self.terms.append(Gravity(model))
+        self.constraints = list(constraints)
+        names = [constraint.name for constraint in self.constraints]
+        if len(set(names)) != len(names):
+            raise InvalidInputError(f"constraint names must be unique, got {names}")
+        for constraint in self.constraints:
+            if isinstance(constraint, LinearConstraint):
+                constraint.bind(list(self.free_joints))
+        scale = [
+            1.0 if model.joints[joint_id(model, name)].shortname().startswith(("JointModelR",))
+            else PRISMATIC_TRUST_SCALE
+            for name in self.free_joints
+        ]
+        self.trust_scale = np.array(scale)
+
+    def evaluation(self, q: np.ndarray) -> Evaluation:
+        """Kinematics of `q` for this problem's free joints."""
+        return Evaluation(self.model, self.data, q, self.free_q, self.free_v)
+
+    def potential(self, ev: Evaluation) -> tuple[float, np.ndarray, np.ndarray]:
+        """Energy [J], gradient and Hessian over the free joints at `ev`."""
+        n = self.free_v.size
+        energy, gradient, hessian = 0.0, np.zeros(n), np.zeros((n, n))
+        for term in self.terms:
+            value, term_gradient, term_hessian = term.evaluate(ev)
+            energy += value
+            gradient += term_gradient
+            hessian += term_hessian
+        return energy, gradient, hessian
+
+    def with_free(self, q: np.ndarray, x: np.ndarray) -> np.ndarray:
+        """Copy of `q` with the free joints set to `x`."""
+        q = q.copy()
+        q[self.free_q] = x
+        return q
+
+    def bounds(self, options: SolverOptions) -> tuple[np.ndarray, np.ndarray]:
+        """Lower and upper bounds of the free joints [rad or m] (infinite if not respected)."""
+        n = self.free_v.size
+        if not options.respect_joint_limits:
+            return np.full(n, -np.inf), np.full(n, np.inf)
+        return (
+            self.model.lowerPositionLimit[self.free_q].copy(),
+            self.model.upperPositionLimit[self.free_q].copy(),
+        )
+
+
+@dataclass
+class _Linearisation:
+    """Everything one SQP step needs at one iterate."""
+
+    energy: float
+    gradient: np.ndarray
+    hessian: np.ndarray
+    c_eq: np.ndarray
+    j_eq: np.ndarray
+    c_in: np.ndarray
+    j_in: np.ndarray
+    ev: Evaluation
+
+
+def _linearise(problem: EquilibriumProblem, q: np.ndarray) -> _Linearisation:
+    ev = problem.evaluation(q)
+    energy, gradient, hessian = problem.potential(ev)
+    n = problem.free_v.size
+    rows = {True: ([], []), False: ([], [])}
+    for constraint in problem.constraints:
+        value, jacobian = constraint.evaluate(ev)
+        rows[constraint.equality][0].append(value)
+        rows[constraint.equality][1].append(jacobian)
+
+    def stack(values, jacobians):
+        if not values:
+            return np.zeros(0), np.zeros((0, n))
+        return np.concatenate(values), np.vstack(jacobians)
+
+    c_eq, j_eq = stack(*rows[True])
+    c_in, j_in = stack(*rows[False])
+    return _Linearisation(energy, gradient, hessian, c_eq, j_eq, c_in, j_in, ev)
+
+
+def _split(problem: EquilibriumProblem, y_eq: np.ndarray, z_in: np.ndarray):
+    """Multipliers by constraint name from the stacked equality and inequality vectors."""
+    out, i_eq, i_in = {}, 0, 0
+    for constraint in problem.constraints:
+        if constraint.equality:
+            out[constraint.name] = y_eq[i_eq : i_eq + constraint.size]
+            i_eq += constraint.size
+        else:
+            out[constraint.name] = z_in[i_in : i_in + constraint.size]
+            i_in += constraint.size
+    return out
+
+
+def _lagrangian_hessian(problem, lin: _Linearisation, multipliers: dict[str, np.ndarray]):
+    hessian = lin.hessian.copy()
+    for constraint in problem.constraints:
+        y = multipliers[constraint.name]
+        if np.any(y):
+            hessian += constraint.hessian(lin.ev, y)
+    return 0.5 * (hessian + hessian.T)
+
+
+def _null_space(active: np.ndarray, n: int) -> np.ndarray:
+    """Orthonormal basis (n x k) of the null space of the rows of `active`."""
+    if active.shape[0] == 0:
+        return np.eye(n)
+    _, singular, vt = np.linalg.svd(active)
+    rank = int(np.sum(singular > 1e-10 * max(1.0, singular[0])))
+    return vt[rank:].T
+
+
+def _violation(lin: _Linearisation) -> float:
+    return max(
+        float(np.max(np.abs(lin.c_eq), initial=0.0)),
+        float(np.max(lin.c_in, initial=0.0)),
+    )
+
+
+def _merit(lin: _Linearisation, penalty: float) -> float:
+    return lin.energy + penalty * (np.abs(lin.c_eq).sum() + np.maximum(lin.c_in, 0.0).sum())
+
+
+def _solve_qp(hessian, lin, lower, upper):
+    """Solve the SQP step's QP; return (dx, y_eq, z_in, z_box), or None if it failed.
+
+    Without constraint rows, the Newton step of the convex Hessian is the QP's solution when
+    it lies inside the bounds, and is taken directly; proxsuite solves every other case.
+    """
+    n = hessian.shape[0]
+    n_eq, n_in = lin.c_eq.size, lin.c_in.size
+    if n_eq == 0 and n_in == 0:
+        step = -np.linalg.solve(hessian, lin.gradient)
+        if np.all(step >= lower) and np.all(step <= upper):
+            return step, np.zeros(0), np.zeros(0), np.zeros(n)
+    qp = proxsuite.proxqp.dense.QP(n, n_eq, n_in + n)
+    qp.settings.eps_abs = 1e-12
+    qp.settings.eps_rel = 0.0
+    qp.settings.max_iter = 1000
+    qp.settings.initial_guess = proxsuite.proxqp.InitialGuess.NO_INITIAL_GUESS
+    rows = np.vstack([lin.j_in, np.eye(n)])
+    low = np.concatenate([np.full(n_in, -1e20), lower])
+    high = np.concatenate([-lin.c_in, upper])
+    qp.init(
+        hessian,
+        lin.gradient,
+        lin.j_eq if n_eq else None,
+        -lin.c_eq if n_eq else None,
+        rows,
+        low,
+        high,
+    )
+    qp.solve()
+    status = qp.results.info.status
+    if status != proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED:
+        return None
+    z = qp.results.z
+    return qp.results.x.copy(), qp.results.y.copy(), z[:n_in].copy(), z[n_in:].copy()
+
+
+def _convexify(hessian: np.ndarray, j_eq: np.ndarray) -> np.ndarray:
+    """Make the QP Hessian positive definite without changing it on the null space of J_E.
+
+    Adding r J_E^T J_E leaves the QP's solution unchanged (J_E dx is fixed), and makes H
+    positive definite when its restriction to the null space is; a multiple of the identity is
+    added only when that restriction itself is not positive definite.
+    """
+    n = hessian.shape[0]
+    scale = max(1.0, float(np.max(np.abs(np.diag(hessian)), initial=1.0)))
+    convex = hessian.copy()
+    if j_eq.shape[0]:
+        gram = j_eq.T @ j_eq
+        convex += scale / max(1e-12, float(np.max(np.diag(gram)))) * gram
+    shift = 0.0
+    for _ in range(60):
+        try:
+            np.linalg.cholesky(convex + shift * np.eye(n))
+            break
+        except np.linalg.LinAlgError:
+            shift = max(2.0 * shift, 1e-6 * scale)
+    return convex + (shift + 1e-12 * scale) * np.eye(n)
+
+
+def _stability(problem, lin, multipliers, bound_multipliers, x, lower, upper, tol):
+    """Minimum eigenvalue of the Lagrangian Hessian on the active constraints' null space."""
+    n = x.size
+    hessian = _lagrangian_hessian(problem, lin, multipliers)
+    active = [lin.j_eq]
+    inequality = np.concatenate(
+        [multipliers[c.name] for c in problem.constraints if not c.equality] or [np.zeros(0)]
+    )
+    active_in = (inequality > tol) | (lin.c_in > -1e-9)
+    active.append(lin.j_in[active_in])
+    at_bound = (np.abs(bound_multipliers) > tol) | (x <= lower + 1e-12) | (x >= upper - 1e-12)
+    active.append(np.eye(n)[at_bound])
+    basis = _null_space(np.vstack(active), n)
+    if basis.shape[1] == 0:
+        return math.inf, np.zeros(n)
+    values, vectors = np.linalg.eigh(basis.T @ hessian @ basis)
+    return float(values[0]), basis @ vectors[:, 0]
+
+
+def solve_equilibrium(
+    problem: EquilibriumProblem,
+    q0: np.ndarray,
+    options: SolverOptions | None = None,
+    multipliers: dict[str, np.ndarray] | None = None,
+) -> Equilibrium:
+    """Find a static equilibrium of the free joints, starting from `q0`.
+
+    Args:
+        problem: Model, free joints, energy terms and constraints.
+        q0: Start configuration (held joints keep their values) [rad, m].
+        options: Solver settings.
+        multipliers: Multipliers of a previous, nearby solve (warm start), by constraint name.
+
+    Returns:
+        The equilibrium with its multipliers and stability.
+
+    Raises:
+        InvalidInputError: `q0` has the wrong size or non-finite values.
+        NotConvergedError: No equilibrium within the iteration budget (carries the last
+            iterate and residual).
+    """
+    options = options or SolverOptions()
+    model = problem.model
+    q = np.array(q0, dtype=float).reshape(-1)
+    if q.size != model.nq or not np.all(np.isfinite(q)):
+        raise InvalidInputError(
+            f"start configuration must have {model.nq} finite values, got size {q.size}"
+        )
+    n = problem.free_v.size
+    lower, upper = problem.bounds(options)
+    x = np.clip(q[problem.free_q], lower, upper)
+    q = problem.with_free(q, x)
+    y = {c.name: np.zeros(c.size) for c in problem.constraints}
+    if multipliers:
+        y.update({k: np.array(v, dtype=float) for k, v in multipliers.items() if k in y})
+    bound_y = np.zeros(n)
+    trust = options.trust_region
+    penalty = 1.0
+    escapes = 0
+    history = []
+    lin = _linearise(problem, q)
+    for iteration in range(options.max_iterations + 1):
+        stationarity = lin.gradient + bound_y
+        for constraint, rows in _constraint_rows(problem, lin):
+            stationarity += rows.T @ y[constraint.name]
+        residual = float(np.linalg.norm(stationarity))
+        violation = _violation(lin)
+        history.append(residual)
+        if residual <= options.tolerance and violation <= options.constraint_tolerance:
+            tol = 1e-10 * max(1.0, float(np.max(np.abs(np.diag(lin.hessian)), initial=1.0)))
+            min_eig, direction = _stability(problem, lin, y, bound_y, x, lower, upper, tol)
+            if min_eig >= -tol or not options.escape_unstable or escapes >= 8:
+                return Equilibrium(
+                    q=q,
+                    iterations=iteration,
+                    residual=residual,
+                    constraint_violation=violation,
+                    multipliers={**{k: v.copy() for k, v in y.items()}, "bounds": bound_y},
+                    min_eigenvalue=min_eig,
+                    stable=min_eig > tol,
+                    energy=lin.energy,
+                    free_joints=problem.free_joints,
+                    escapes=escapes,
+                    history=history,
+                )
+            escapes += 1
+            x, q, lin = _escape(problem, q, x, direction, lower, upper, trust, penalty)
+            continue
+        if iteration == options.max_iterations:
+            break
+        hessian = _convexify(_lagrangian_hessian(problem, lin, y), lin.j_eq)
+        box = trust * problem.trust_scale
+        qp = _solve_qp(hessian, lin, np.maximum(lower - x, -box), np.minimum(upper - x, box))
+        if qp is None:
+            trust *= 0.25
+            if trust < 1e-10:
+                break
+            continue
+        step, y_eq, z_in, z_box = qp
+        target = _split(problem, y_eq, z_in)
+        penalty = max(penalty, 2.0 * max(
+            [float(np.max(np.abs(v), initial=0.0)) for v in target.values()] or [0.0]
+        ))
+        alpha, q_new, lin_new = _line_search(problem, q, x, step, lin, hessian, penalty)
+        if lin_new is None:
+            trust = max(0.25 * trust, 1e-12)
+            if trust < 1e-10:
+                break
+            continue
+        for name in y:
+            y[name] = y[name] + alpha * (target[name] - y[name])
+        bound_y = bound_y + alpha * (z_box - bound_y)
+        at_box = np.any(np.abs(step) >= 0.999 * box)
+        if alpha == 1.0 and at_box:
+            trust = min(2.0 * trust, options.max_trust_region)
+        elif alpha < 0.5:
+            trust = max(0.5 * trust, 1e-3)
+        x = q_new[problem.free_q]
+        q, lin = q_new, lin_new
+    raise NotConvergedError(
+        "equilibrium solve did not converge", q=q, residual=history[-1], iterations=iteration
+    )
+
+
+def _constraint_rows(problem, lin):
+    """Pairs (constraint, its rows of the stacked Jacobians)."""
+    i_eq = i_in = 0
+    for constraint in problem.constraints:
+        if constraint.equality:
+            yield constraint, lin.j_eq[i_eq : i_eq + constraint.size]
+            i_eq += constraint.size
+        else:
+            yield constraint, lin.j_in[i_in : i_in + constraint.size]
+            i_in += constraint.size
+
+
+def _line_search(problem, q, x, step, lin, hessian, penalty):
+    """Backtracking (Armijo) on the l1 merit; returns (alpha, q, linearisation)."""
+    merit = _merit(lin, penalty)
+    infeasibility = np.abs(lin.c_eq).sum() + np.maximum(lin.c_in, 0.0).sum()
+    slope = float(lin.gradient @ step) - penalty * infeasibility
+    slope = min(slope, -0.5 * float(step @ hessian @ step))
+    alpha = 1.0
+    for _ in range(30):
+        q_try = problem.with_free(q, x + alpha * step)
+        lin_try = _linearise(problem, q_try)
+        if _merit(lin_try, penalty) <= merit + 1e-4 * alpha * slope + 1e-14 * abs(merit):
+            return alpha, q_try, lin_try
+        alpha *= 0.5
+    return 0.0, q, None
+
+
+def _escape(problem, q, x, direction, lower, upper, trust, penalty):
+    """Step along a direction of negative curvature, the sign that lowers the merit most."""
+    scale = max(float(np.max(np.abs(direction / problem.trust_scale))), 1e-12)
+    length = min(trust, 0.1) / scale
+    best = None
+    for sign in (1.0, -1.0):
+        x_try = np.clip(x + sign * length * direction, lower, upper)
+        q_try = problem.with_free(q, x_try)
+        lin_try = _linearise(problem, q_try)
+        merit = _merit(lin_try, penalty)
+        if best is None or merit < best[0] - 1e-12 * abs(merit):
+            best = (merit, x_try, q_try, lin_try)
+    return best[1], best[2], best[3]

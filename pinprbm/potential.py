@@ -1,0 +1,148 @@
+"""Potential energy terms: springs, gravity, dead loads and bushings.
+
+Each term gives its energy U [J], gradient dU/dx and Hessian d^2U/dx^2 over the free joints'
+coordinates x (one-DoF joints: [rad] or [m]). Static equilibrium is a stationary point of
+their sum subject to the constraints; the Hessian holds the spring stiffness and the load
+(geometric) stiffness of gravity, dead loads and bushings.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Sequence
+
+import numpy as np
+import pinocchio as pin
+
+from .errors import InvalidInputError
+from .kinematics import Evaluation, Point, load_hessian
+from .springs import SpringJoint, one_dof_index
+
+
+class PotentialTerm(ABC):
+    """One term of the potential energy."""
+
+    @abstractmethod
+    def evaluate(self, ev: Evaluation):
+        """Return (U [J], gradient (n,), Hessian (n, n)) over the free joints of `ev`."""
+
+
+def _finite_vector(name: str, value, size: int = 3) -> np.ndarray:
+    vector = np.array(value, dtype=float).reshape(-1)
+    if vector.size != size or not np.all(np.isfinite(vector)):
+        raise InvalidInputError(f"{name} must be {size} finite numbers, got {value!r}")
+    return vector
+
+
+class Springs(PotentialTerm):
+    """Linear springs on one-DoF joints: U = 1/2 sum k (q - q_rest)^2."""
+
+    def __init__(self, model: pin.Model, springs: Sequence[SpringJoint]):
+        names = [spring.joint for spring in springs]
+        repeated = sorted({name for name in names if names.count(name) > 1})
+        if repeated:
+            raise InvalidInputError(f"joints with more than one spring: {', '.join(repeated)}")
+        indices = [one_dof_index(model, name) for name in names]
+        self.springs = tuple(springs)
+        self.index_q = np.array([i for i, _ in indices], dtype=int)
+        self.index_v = np.array([v for _, v in indices], dtype=int)
+        self.stiffness = np.array([s.stiffness for s in springs], dtype=float)
+        self.rest = np.array([s.rest for s in springs], dtype=float)
+
+    def torques(self, q: np.ndarray) -> np.ndarray:
+        """Spring torques k (q - q_rest) [N m or N], one per spring."""
+        return self.stiffness * (q[self.index_q] - self.rest)
+
+    def evaluate(self, ev):
+        deflection = ev.q[self.index_q] - self.rest
+        torques = np.zeros(ev.model.nv)
+        rates = np.zeros(ev.model.nv)
+        torques[self.index_v] = self.stiffness * deflection
+        rates[self.index_v] = self.stiffness
+        gradient = torques[ev.free_v]
+        hessian = np.diag(rates[ev.free_v])
+        return 0.5 * float(self.stiffness @ deflection**2), gradient, hessian
+
+
+class Gravity(PotentialTerm):
+    """Gravity on every body of the model (``model.gravity``), by Pinocchio's derivatives."""
+
+    def __init__(self, model: pin.Model):
+        self.data = model.createData()
+
+    def evaluate(self, ev):
+        model, q, free = ev.model, ev.q, ev.free_v
+        energy = pin.computePotentialEnergy(model, self.data, q)
+        gradient = pin.computeGeneralizedGravity(model, self.data, q)[free]
+        hessian = pin.computeGeneralizedGravityDerivatives(model, self.data, q)[np.ix_(free, free)]
+        return float(energy), gradient, 0.5 * (hessian + hessian.T)
+
+
+class DeadLoad(PotentialTerm):
+    """A force of fixed world direction at a point, and a moment about a fixed world axis.
+
+    A dead moment is conservative only when every free joint that turns its body turns about
+    the moment's axis (a planar problem); any other case is refused rather than solved with a
+    potential that does not exist.
+
+    Attributes:
+        point: Where the force acts.
+        force: World force [N], shape (3,).
+        moment: World moment [N m], shape (3,).
+    """
+
+    def __init__(self, point: Point, force=(0.0, 0.0, 0.0), moment=(0.0, 0.0, 0.0)):
+        self.point = point
+        self.force = _finite_vector(f"force on '{point.frame}' [N]", force)
+        self.moment = _finite_vector(f"moment on '{point.frame}' [N m]", moment)
+
+    def evaluate(self, ev):
+        position, jacobian = ev.point(self.point)
+        angular = jacobian[3:]
+        energy = -float(self.force @ position)
+        if np.any(self.moment):
+            misaligned = np.linalg.norm(np.cross(angular.T, self.moment), axis=1)
+            if np.max(misaligned, initial=0.0) > 1e-9 * np.linalg.norm(self.moment):
+                raise InvalidInputError(
+                    f"the moment on '{self.point.frame}' is not about the axis of every free "
+                    "joint that turns it, so it has no potential; apply it as a force couple"
+                )
+            energy -= float(self.moment @ (angular @ ev.q[ev.free_q]))
+        gradient = -(jacobian[:3].T @ self.force) - angular.T @ self.moment
+        return energy, gradient, load_hessian(jacobian, self.force, self.moment)
+
+
+class Bushing(PotentialTerm):
+    """A translational spring between two points: U = 1/2 e^T K e, e = p_a - p_b (world).
+
+    The point `b` may be fixed in the world (frame ``"universe"``): the reference study's
+    Constraint Force is such a bushing pulling a point toward its target.
+
+    Attributes:
+        a, b: The two points.
+        stiffness: Rates along the world axes [N / m], shape (3,) (a scalar is isotropic).
+        name: Label for results.
+    """
+
+    def __init__(self, a: Point, b: Point, stiffness, name: str = ""):
+        self.a, self.b = a, b
+        rates = np.broadcast_to(np.array(stiffness, dtype=float), (3,)).copy()
+        if not np.all(np.isfinite(rates)) or np.any(rates < 0.0):
+            raise InvalidInputError(f"bushing stiffness must be >= 0 [N/m], got {stiffness!r}")
+        self.stiffness = rates
+        self.name = name or f"{a.frame}-{b.frame}"
+
+    def force_on_a(self, ev: Evaluation) -> np.ndarray:
+        """Force [N] the bushing applies to point a (the opposite acts on b), world axes."""
+        return -self.stiffness * (ev.point(self.a)[0] - ev.point(self.b)[0])
+
+    def evaluate(self, ev):
+        p_a, j_a = ev.point(self.a)
+        p_b, j_b = ev.point(self.b)
+        error = p_a - p_b
+        pull = self.stiffness * error
+        relative = j_a[:3] - j_b[:3]
+        hessian = relative.T @ (self.stiffness[:, None] * relative)
+        hessian += load_hessian(j_a, -pull) + load_hessian(j_b, pull)
+        return 0.5 * float(error @ pull), relative.T @ pull, hessian
+
