@@ -46,6 +46,9 @@ def main(argv: list[str] | None = None) -> int:
     except PinprbmError as error:
         print(f"pinprbm {args.command}: error: {error}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # output piped into a reader that stopped early (e.g. head)
+        sys.stderr.close()
+        return 0
     except KeyboardInterrupt:
         print(f"pinprbm {args.command}: interrupted", file=sys.stderr)
         return 130

@@ -31,7 +31,7 @@ from .constraints import Constraint, LinearConstraint
 from .errors import InvalidInputError, NotConvergedError
 from .kinematics import Evaluation
 from .potential import Gravity, PotentialTerm, Springs
-from .springs import SpringJoint, joint_id, one_dof_index
+from .springs import SpringJoint, one_dof_index
 
 PRISMATIC_TRUST_SCALE = 0.1  # [m per rad] of trust region for prismatic free joints
 
@@ -115,9 +115,9 @@ class EquilibriumProblem:
     ):
         self.model = model
         self.data = model.createData()
+        self.frame_ids: dict[str, int] = {}
         indices = sorted(
-            (one_dof_index(model, name)[1], one_dof_index(model, name)[0], name)
-            for name in dict.fromkeys(free_joints)
+            (*one_dof_index(model, name)[::-1], name) for name in dict.fromkeys(free_joints)
         )
         if not indices:
             raise InvalidInputError("an equilibrium needs at least one free joint")
@@ -135,16 +135,15 @@ class EquilibriumProblem:
         for constraint in self.constraints:
             if isinstance(constraint, LinearConstraint):
                 constraint.bind(list(self.free_joints))
-        scale = [
-            1.0 if model.joints[joint_id(model, name)].shortname().startswith(("JointModelR",))
-            else PRISMATIC_TRUST_SCALE
+        revolute = [
+            model.joints[model.getJointId(name)].shortname().startswith("JointModelR")
             for name in self.free_joints
         ]
-        self.trust_scale = np.array(scale)
+        self.trust_scale = np.where(revolute, 1.0, PRISMATIC_TRUST_SCALE)
 
     def evaluation(self, q: np.ndarray) -> Evaluation:
         """Kinematics of `q` for this problem's free joints."""
-        return Evaluation(self.model, self.data, q, self.free_q, self.free_v)
+        return Evaluation(self.model, self.data, q, self.free_q, self.free_v, self.frame_ids)
 
     def potential(self, ev: Evaluation) -> tuple[float, np.ndarray, np.ndarray]:
         """Energy [J], gradient and Hessian over the free joints at `ev`."""
@@ -250,6 +249,24 @@ def _merit(lin: _Linearisation, penalty: float) -> float:
     return lin.energy + penalty * (np.abs(lin.c_eq).sum() + np.maximum(lin.c_in, 0.0).sum())
 
 
+def _normal_step(lin: _Linearisation, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
+    """Least-squares step toward the linearised constraints, kept inside 0.8 of the box.
+
+    The QP then asks for the constraint change this step achieves rather than for -c, which
+    keeps it feasible where the linearisation cannot meet every constraint within the trust
+    region (e.g. a tip position along a straight beam's tangent): a Byrd-Omojokun normal step.
+    """
+    violated = lin.c_in > 0.0
+    rows = np.vstack([lin.j_eq, lin.j_in[violated]])
+    values = np.concatenate([lin.c_eq, lin.c_in[violated]])
+    if values.size == 0:
+        return np.zeros(lower.size)
+    gram = rows @ rows.T
+    damping = 1e-12 * max(1.0, float(np.trace(gram)))
+    step = -rows.T @ np.linalg.solve(gram + damping * np.eye(values.size), values)
+    return np.clip(step, 0.8 * lower, 0.8 * upper)
+
+
 def _solve_qp(hessian, lin, lower, upper):
     """Solve the SQP step's QP; return (dx, y_eq, z_in, z_box), or None if it failed.
 
@@ -262,19 +279,19 @@ def _solve_qp(hessian, lin, lower, upper):
         step = -np.linalg.solve(hessian, lin.gradient)
         if np.all(step >= lower) and np.all(step <= upper):
             return step, np.zeros(0), np.zeros(0), np.zeros(n)
+    normal = _normal_step(lin, lower, upper)
     qp = proxsuite.proxqp.dense.QP(n, n_eq, n_in + n)
     qp.settings.eps_abs = 1e-12
     qp.settings.eps_rel = 0.0
     qp.settings.max_iter = 1000
-    qp.settings.initial_guess = proxsuite.proxqp.InitialGuess.NO_INITIAL_GUESS
     rows = np.vstack([lin.j_in, np.eye(n)])
     low = np.concatenate([np.full(n_in, -1e20), lower])
-    high = np.concatenate([-lin.c_in, upper])
+    high = np.concatenate([np.maximum(-lin.c_in, lin.j_in @ normal), upper])
     qp.init(
         hessian,
         lin.gradient,
         lin.j_eq if n_eq else None,
-        -lin.c_eq if n_eq else None,
+        lin.j_eq @ normal if n_eq else None,
         rows,
         low,
         high,
@@ -450,7 +467,11 @@ def _line_search(problem, q, x, step, lin, hessian, penalty):
     """Backtracking (Armijo) on the l1 merit; returns (alpha, q, linearisation)."""
     merit = _merit(lin, penalty)
     infeasibility = np.abs(lin.c_eq).sum() + np.maximum(lin.c_in, 0.0).sum()
-    slope = float(lin.gradient @ step) - penalty * infeasibility
+    predicted = (
+        np.abs(lin.c_eq + lin.j_eq @ step).sum()
+        + np.maximum(lin.c_in + lin.j_in @ step, 0.0).sum()
+    )
+    slope = float(lin.gradient @ step) - penalty * (infeasibility - predicted)
     slope = min(slope, -0.5 * float(step @ hessian @ step))
     alpha = 1.0
     for _ in range(30):

@@ -53,7 +53,7 @@ def load_hessian(jacobian: np.ndarray, force: np.ndarray, moment: np.ndarray | N
     if moment is not None and np.any(moment):
         coupling += angular.T @ (pin.skew(moment) @ angular)
     upper = np.triu(coupling)
-    return upper + np.triu(coupling, 1).T
+    return upper + upper.T - np.diag(np.diag(coupling))
 
 
 class Point:
@@ -88,6 +88,7 @@ class Evaluation:
         q: Configuration [rad, m].
         free_q: Configuration indices of the free (one-DoF) joints.
         free_v: Their velocity indices, increasing.
+        frame_ids: Memo of frame ids, shared by the evaluations of one problem.
     """
 
     def __init__(
@@ -97,6 +98,7 @@ class Evaluation:
         q: np.ndarray,
         free_q: np.ndarray,
         free_v: np.ndarray,
+        frame_ids: dict[str, int] | None = None,
     ):
         self.model = model
         self.data = data
@@ -106,12 +108,19 @@ class Evaluation:
         pin.computeJointJacobians(model, data, q)
         pin.updateFramePlacements(model, data)
         self._points: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
+        self._frame_ids = {} if frame_ids is None else frame_ids
+
+    def frame(self, name: str) -> int:
+        """Id of frame `name` (memoised; unknown names raise, listing the known frames)."""
+        if name not in self._frame_ids:
+            self._frame_ids[name] = frame_id(self.model, name)
+        return self._frame_ids[name]
 
     def point(self, point: Point) -> tuple[np.ndarray, np.ndarray]:
         """Position [m] (3,) and Jacobian (6 x n_free) of `point` in world axes."""
         key = (point.frame, *point.offset)
         if key not in self._points:
-            frame = frame_id(self.model, point.frame)
+            frame = self.frame(point.frame)
             placement = self.data.oMf[frame]
             lever = placement.rotation @ point.offset
             jacobian = frame_point_jacobian(self.model, self.data, frame)[:, self.free_v]
@@ -123,4 +132,4 @@ class Evaluation:
 
     def rotation(self, frame: str) -> np.ndarray:
         """World orientation (3 x 3) of `frame`."""
-        return self.data.oMf[frame_id(self.model, frame)].rotation
+        return self.data.oMf[self.frame(frame)].rotation
