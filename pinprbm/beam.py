@@ -235,9 +235,8 @@ def add_prbm(
             "a spatial beam needs a sideways bending stiffness: give ei_sideways, or build the "
             "beam from Young's modulus and its section"
         )
-    taken = [n for n in model.names if n.startswith(f"{name}_")]
-    if taken:
-        raise InvalidInputError(f"the model already has joints named '{name}_*' ({taken[0]})")
+    if model.existJointName(f"{name}_joint1") or model.existFrame(f"{name}_tip"):
+        raise InvalidInputError(f"the model already has a beam named '{name}'; choose another")
     parent = model.frames[frame_id(model, parent_frame)]
     clamp = parent.placement * (placement if placement is not None else pin.SE3.Identity())
     rate = beam.piece_stiffness(segments)
@@ -308,3 +307,44 @@ def cantilever(
     model.gravity = pin.Motion.Zero()
     prbm = add_prbm(model, beam, segments, layout=layout, spatial=spatial)
     return model, prbm
+
+
+def add_prbm_visuals(
+    model: pin.Model,
+    visual_model: pin.GeometryModel,
+    prbm: Prbm,
+    width: float = 0.024,
+    thickness: float = 0.004,
+    colour=(0.95, 0.55, 0.1, 1.0),
+) -> None:
+    """Add a flat box per piece of `prbm` to a visual model (the beam as it bends).
+
+    Args:
+        model: The model that holds the beam.
+        visual_model: Visual geometry model to extend (in place).
+        prbm: The beam.
+        width: Section width [m] (along the bending axis).
+        thickness: Section thickness [m] (in the bending plane).
+        colour: RGBA in 0..1.
+    """
+    import coal  # ships with Pinocchio's wheels (hpp-fcl's successor)
+
+    clamp = model.frames[model.getFrameId(prbm.node_frames[0])]
+    bodies = [model.frames[model.getFrameId(f"{prbm.name}_piece{i + 1}")]
+              for i in range(prbm.segments)]
+    bounds = np.append(prbm.spring_positions, prbm.beam.length)
+    # The rigid stretches: clamp to first spring, then between consecutive springs.
+    stretches = [(clamp, bounds[0])] + [(body, bounds[i + 1] - bounds[i])
+                                        for i, body in enumerate(bodies)]
+    for k, (frame, length) in enumerate(stretches):
+        if length <= 1e-9:
+            continue
+        centre = frame.placement * pin.SE3(np.eye(3), np.array([0.5 * length, 0.0, 0.0]))
+        geometry = pin.GeometryObject(
+            f"{prbm.name}_stretch{k}_visual",
+            frame.parentJoint,
+            centre,
+            coal.Box(length, thickness, width),
+        )
+        geometry.meshColor = np.array(colour, dtype=float)
+        visual_model.addGeometryObject(geometry)

@@ -1,0 +1,71 @@
+"""``pinprbm exo``: the exoskeleton's equilibrium on the human in a named posture."""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+from ..assembly import Assembly, ExoskeletonOptions
+from ..exo_equilibrium import ExoskeletonSolver
+from ..human import load_human
+from ..postures import POSTURES, posture
+from ._common import print_json
+
+NAME = "exo"
+HELP = "solve the exoskeleton on the human in a posture and print the loads on the human"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the command's options."""
+    parser.add_argument("--posture", default="standing", help=f"one of: {', '.join(POSTURES)}")
+    parser.add_argument("--pieces", type=int, default=10, help="PRBM pieces per lower spring")
+    parser.add_argument(
+        "--foot-attachment", default="hard", help="hard (held point) or bushing (stiff spring)"
+    )
+    parser.add_argument("--string-length", type=float, help="strings' rest length [m]")
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+
+
+def run(args: argparse.Namespace) -> int:
+    """Solve and print the interface wrenches, string tensions, deflections and stability."""
+    human = load_human(with_visuals=False)
+    q_human = posture(human, args.posture)
+    options = ExoskeletonOptions(
+        lower_pieces=args.pieces,
+        foot_attachment=args.foot_attachment,
+        string_rest_length=args.string_length,
+    )
+    result = ExoskeletonSolver(Assembly(human, options)).solve(q_human)
+    payload = {
+        "posture": args.posture,
+        "stable": result.stable,
+        "min_eigenvalue": result.min_eigenvalue,
+        "residual": result.residual,
+        "iterations": result.equilibrium.iterations,
+        "interfaces": {name: wrench.tolist() for name, wrench in result.interfaces.items()},
+        "string_tensions": result.string_tensions,
+        "tip_deflections": {name: d.tolist() for name, d in result.tip_deflections.items()},
+        "tip_angles_deg": {name: float(np.degrees(a)) for name, a in result.tip_angles.items()},
+        "bows": result.bows,
+    }
+    if args.json:
+        print_json(payload)
+        return 0
+    print(f"exoskeleton on the human, posture '{args.posture}'")
+    print("wrench on the human [fx fy fz N | mx my mz N m], world axes, about the contact point:")
+    for name, wrench in result.interfaces.items():
+        force = " ".join(f"{v:8.1f}" for v in wrench[:3])
+        moment = " ".join(f"{v:7.2f}" for v in wrench[3:])
+        print(f"  {name:<12} {force} | {moment}")
+    for name, tension in result.string_tensions.items():
+        print(f"  {name} tension: {tension:.1f} N")
+    for name, deflection in result.tip_deflections.items():
+        bow = result.bows.get(name)
+        extra = f", bows {'rearward' if bow > 0 else 'FORWARD'} {abs(bow) * 1e3:.0f} mm" if bow else ""
+        print(f"  {name} tip deflection: {deflection[0] * 1e3:.0f}, {deflection[1] * 1e3:.0f} mm "
+              f"(along, across the straight beam){extra}")
+    state = "stable" if result.stable else "UNSTABLE"
+    print(f"{state}: min eigenvalue {result.min_eigenvalue:.3g} N m/rad, residual "
+          f"{result.residual:.1e} N m, {result.equilibrium.iterations} iterations")
+    return 0

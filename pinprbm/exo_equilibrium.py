@@ -1,0 +1,224 @@
+"""Equilibrium of the exoskeleton on the human, and the wrenches it puts on the human.
+
+For a human posture (all human joints held) the exoskeleton's joints (pelvis interface,
+sideways joints, PRBM pieces) come to rest under their springs, the exoskeleton's weight,
+the foot attachments and the strings. From the unloaded exoskeleton (straight beams), a
+continuation moves each lower spring's tip from where the straight beam puts it to the foot
+point in a few held steps; the tangent of the beam's clamp behind the chord makes the beam
+bow rearward, and the solver's stability check keeps it off unstable shapes, so no guiding
+force is needed. Later postures start from the previous equilibrium.
+
+Wrench convention: every interface wrench is the load the exoskeleton puts on the human
+segment, ``[fx, fy, fz, mx, my, mz]`` in world axes [N, N m], the moment about the interface
+point on that segment (the foot attachment point, the glove point, the pelvis interface point).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from .assembly import SIDES, Assembly
+from .constraints import PointOnTarget, PointsTogether, StringConstraint
+from .equilibrium import Equilibrium, EquilibriumProblem, SolverOptions, solve_equilibrium
+from .kinematics import Point
+from .potential import Bushing
+
+CONTINUATION_STEPS = 6
+
+
+@dataclass
+class ExoEquilibrium:
+    """The exoskeleton's equilibrium on one human posture.
+
+    Attributes:
+        q: Assembly configuration (human part as given).
+        equilibrium: The solver's result (iterations, residual, multipliers, stability).
+        interfaces: Wrench on the human per interface (see the module docstring).
+        string_tensions: Tension of each string [N] (0 when slack).
+        tip_deflections: Tip displacement of each beam from its straight shape, in its mount
+            frame (x along the straight beam, y across it in the bending plane) [m].
+        tip_angles: Tip angle of each beam relative to its clamp [rad].
+        bows: Largest distance of each lower beam from its chord [m], positive when the
+            beam bows rearward (toward world -x).
+    """
+
+    q: np.ndarray
+    equilibrium: Equilibrium
+    interfaces: dict[str, np.ndarray]
+    string_tensions: dict[str, float]
+    tip_deflections: dict[str, np.ndarray]
+    tip_angles: dict[str, float]
+    bows: dict[str, float]
+
+    @property
+    def stable(self) -> bool:
+        """Whether the equilibrium is stable (reduced Hessian positive definite)."""
+        return self.equilibrium.stable
+
+    @property
+    def min_eigenvalue(self) -> float:
+        """Smallest eigenvalue of the reduced Hessian [N m / rad]."""
+        return self.equilibrium.min_eigenvalue
+
+    @property
+    def residual(self) -> float:
+        """Norm of the reduced gradient at the solution [N m]."""
+        return self.equilibrium.residual
+
+
+class ExoskeletonSolver:
+    """Solves the exoskeleton's equilibrium posture after posture.
+
+    Args:
+        assembly: The human with the exoskeleton.
+        options: Solver settings (tolerance 1e-8 by default).
+    """
+
+    def __init__(self, assembly: Assembly, options: SolverOptions | None = None):
+        self.assembly = assembly
+        self.options = options or SolverOptions()
+        self.problem = EquilibriumProblem(
+            assembly.model,
+            assembly.free_joints,
+            assembly.springs,
+            terms=assembly.terms,
+            constraints=assembly.constraints,
+        )
+        self.data = assembly.model.createData()
+
+    def solve(self, q_human: np.ndarray, previous: ExoEquilibrium | None = None) -> ExoEquilibrium:
+        """Equilibrium of the exoskeleton for the human configuration `q_human`.
+
+        Args:
+            q_human: Human configuration (nq of the human model).
+            previous: Equilibrium of a nearby posture to start from; None starts from the
+                unloaded exoskeleton with the continuation.
+
+        Raises:
+            NotConvergedError: No equilibrium found (carries the last iterate).
+        """
+        if previous is None:
+            q, multipliers = self._continuation(q_human)
+        else:
+            q = self.assembly.configuration(q_human, previous.q[self.assembly.human_nq :])
+            multipliers = previous.equilibrium.multipliers
+        equilibrium = solve_equilibrium(self.problem, q, self.options, multipliers)
+        return self._result(equilibrium)
+
+    def _continuation(self, q_human: np.ndarray):
+        """Walk the lower springs' tips from their straight positions to the foot points."""
+        assembly = self.assembly
+        q = assembly.configuration(q_human)
+        data = self.data
+        pin.framesForwardKinematics(assembly.model, data, q)
+        feet = []
+        for side in SIDES:
+            tip = Point(assembly.beams[f"exo_{side}_lower"].tip_frame)
+            start = data.oMf[assembly.model.getFrameId(tip.frame)].translation.copy()
+            goal = data.oMf[assembly.model.getFrameId(f"exo_{side}_foot_attachment")].translation
+            feet.append((tip, start, goal.copy()))
+        strings = [c for c in assembly.constraints if isinstance(c, StringConstraint)]
+        multipliers = None
+        for step in range(1, CONTINUATION_STEPS + 1):
+            t = step / CONTINUATION_STEPS
+            holds = [
+                PointOnTarget(tip, (1 - t) * start + t * goal, name=f"hold_{i}")
+                for i, (tip, start, goal) in enumerate(feet)
+            ]
+            problem = EquilibriumProblem(
+                assembly.model, assembly.free_joints, assembly.springs,
+                constraints=[*holds, *strings],
+            )
+            result = solve_equilibrium(problem, q, self.options, multipliers)
+            q, multipliers = result.q, result.multipliers
+        return q, None
+
+    def _result(self, equilibrium: Equilibrium) -> ExoEquilibrium:
+        assembly = self.assembly
+        model, data = assembly.model, self.data
+        q = equilibrium.q
+        pin.computeJointJacobians(model, data, q)
+        pin.updateFramePlacements(model, data)
+        ev = self.problem.evaluation(q)
+        interfaces: dict[str, np.ndarray] = {}
+        tensions: dict[str, float] = {}
+        for constraint in assembly.constraints:
+            y = equilibrium.multipliers[constraint.name]
+            if isinstance(constraint, PointsTogether):  # point a is the tip, b on the human
+                interfaces[constraint.name] = np.concatenate([-constraint.force(y), np.zeros(3)])
+            elif isinstance(constraint, StringConstraint):
+                side = constraint.name.split("_")[0]
+                tensions[constraint.name] = float(y[0])
+                force_on_glove = -constraint.force_on_a(ev, float(y[0]))
+                interfaces[f"{side}_glove"] = np.concatenate([force_on_glove, np.zeros(3)])
+        for term in assembly.terms:
+            if isinstance(term, Bushing):
+                interfaces[term.name] = np.concatenate([-term.force_on_a(ev), np.zeros(3)])
+        interfaces = {"pelvis": self._pelvis_wrench(q), **interfaces}
+        deflections, angles, bows = self._beam_shapes(q)
+        return ExoEquilibrium(
+            q=q,
+            equilibrium=equilibrium,
+            interfaces=interfaces,
+            string_tensions=tensions,
+            tip_deflections=deflections,
+            tip_angles=angles,
+            bows=bows,
+        )
+
+    def _pelvis_wrench(self, q: np.ndarray) -> np.ndarray:
+        """Wrench on the pelvis from the six interface springs' torques.
+
+        The interface joints sit in series at the interface point, with the whole exoskeleton
+        beyond them, so each joint's spring torque is the projection of the wrench W that the
+        exoskeleton transmits to the pelvis on that joint's axis: S_j^T W = tau_j.
+        """
+        assembly = self.assembly
+        model, data = assembly.model, self.data
+        joints = assembly.pelvis_interface_joints
+        last = model.getJointId(joints[-1])
+        jacobian = pin.getJointJacobian(model, data, last, pin.LOCAL_WORLD_ALIGNED)
+        columns = [model.joints[model.getJointId(name)].idx_v for name in joints]
+        axes = jacobian[:, columns]
+        springs = {spring.joint: spring for spring in assembly.springs}
+        torques = np.array([
+            springs[name].stiffness * (q[model.joints[model.getJointId(name)].idx_q]
+                                       - springs[name].rest)
+            for name in joints
+        ])
+        wrench = np.linalg.solve(axes.T, torques)  # force, moment about the joint's origin
+        origin = data.oMi[last].translation
+        point = data.oMf[model.getFrameId(assembly.interfaces[0].point.frame)].translation
+        moment = wrench[3:] + np.cross(origin - point, wrench[:3])
+        return np.concatenate([wrench[:3], moment])
+
+    def _beam_shapes(self, q: np.ndarray):
+        model, data = self.assembly.model, self.data
+        deflections, angles, bows = {}, {}, {}
+        for name, prbm in self.assembly.beams.items():
+            clamp = data.oMf[model.getFrameId(prbm.node_frames[0])]
+            tip = data.oMf[model.getFrameId(prbm.tip_frame)]
+            local = clamp.actInv(tip.translation)
+            deflections[name] = local - np.array([prbm.beam.length, 0.0, 0.0])
+            relative = clamp.rotation.T @ tip.rotation
+            angles[name] = float(np.arctan2(relative[1, 0], relative[0, 0]))
+            if name.endswith("_lower"):
+                bows[name] = _rearward_bow(
+                    [data.oMf[model.getFrameId(f)].translation for f in prbm.node_frames]
+                )
+        return deflections, angles, bows
+
+
+def _rearward_bow(nodes: list[np.ndarray]) -> float:
+    """Signed largest distance [m] of the nodes from the chord, positive toward world -x."""
+    nodes = np.array(nodes)
+    start, end = nodes[0], nodes[-1]
+    chord = (end - start) / np.linalg.norm(end - start)
+    offsets = nodes - start
+    offsets -= np.outer(offsets @ chord, chord)
+    distances = np.linalg.norm(offsets, axis=1)
+    far = int(np.argmax(distances))
+    return float(np.copysign(distances[far], -offsets[far, 0]))
