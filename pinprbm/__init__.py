@@ -8,10 +8,30 @@ __version__ = "0.1.0"
 
 from .errors import InvalidInputError, NotConvergedError, NotFoundError, PinprbmError
 
+from .human import HumanModel, load_human, neutral_configuration
+from .inverse_dynamics import ExternalWrench
+from .lift import ExoFrameResult, Exoskeleton, LiftOptions, LiftResult, run_lift
+from .subject import Subject, SubjectOptions, build_subject
+from .trial import Trial, load_trial
+
 __all__ = [
+    "ExoFrameResult",
+    "Exoskeleton",
+    "ExternalWrench",
+    "HumanModel",
     "InvalidInputError",
+    "LiftOptions",
+    "LiftResult",
     "NotConvergedError",
     "NotFoundError",
     "PinprbmError",
+    "Subject",
+    "SubjectOptions",
+    "Trial",
+    "build_subject",
+    "load_human",
+    "load_trial",
+    "neutral_configuration",
+    "run_lift",
     "__version__",
 ]

@@ -26,6 +26,7 @@ from .constraints import Constraint, PointsTogether, StringConstraint
 from .errors import InvalidInputError, NotFoundError
 from .human import HumanModel
 from .kinematics import Point
+from .model_order import depth_first
 from .potential import Bushing, PotentialTerm
 from .springs import SpringJoint
 
@@ -149,6 +150,12 @@ class Assembly:
         if self.options.strings:
             self._add_strings()
         self.interfaces.insert(0, self._pelvis_interface())
+        # Beams were added after the URDF's branches: restore the depth-first order that
+        # Pinocchio's tree algorithms need (the human's joints stay first).
+        if self.visual_model is not None:
+            self.model, self.visual_model = depth_first(self.model, self.visual_model)
+        else:
+            self.model = depth_first(self.model)
         self.free_joints = tuple(
             name for name in list(self.model.names)[1:] if name.startswith("exo_")
         )

@@ -30,6 +30,7 @@ import proxsuite
 from .constraints import Constraint, LinearConstraint
 from .errors import InvalidInputError, NotConvergedError
 from .kinematics import Evaluation
+from .model_order import is_depth_first
 from .potential import Gravity, PotentialTerm, Springs
 from .springs import SpringJoint, one_dof_index
 
@@ -113,6 +114,12 @@ class EquilibriumProblem:
         constraints: Sequence[Constraint] = (),
         gravity: bool = True,
     ):
+        if not is_depth_first(model):
+            raise InvalidInputError(
+                f"the joints of model '{model.name}' are not in depth-first order (joints were "
+                "added to an earlier branch), which Pinocchio's derivatives need; rebuild it with "
+                "pinprbm.model_order.depth_first(model)"
+            )
         self.model = model
         self.data = model.createData()
         self.frame_ids: dict[str, int] = {}
@@ -270,38 +277,63 @@ def _normal_step(lin: _Linearisation, lower: np.ndarray, upper: np.ndarray) -> n
 def _solve_qp(hessian, lin, lower, upper):
     """Solve the SQP step's QP; return (dx, y_eq, z_in, z_box), or None if it failed.
 
-    Without constraint rows, the Newton step of the convex Hessian is the QP's solution when
-    it lies inside the bounds, and is taken directly; proxsuite solves every other case.
+    The QP is convex, so a point that satisfies its KKT conditions is its solution. The
+    equality-constrained step with the inequalities that are active now (strings at their
+    length) is tried first, by one linear solve; it is taken when it meets every remaining
+    condition (inactive rows and the box satisfied, active multipliers >= 0). proxsuite
+    solves every other case, where the active set changes.
     """
     n = hessian.shape[0]
     n_eq, n_in = lin.c_eq.size, lin.c_in.size
-    if n_eq == 0 and n_in == 0:
-        step = -np.linalg.solve(hessian, lin.gradient)
-        if np.all(step >= lower) and np.all(step <= upper):
-            return step, np.zeros(0), np.zeros(0), np.zeros(n)
     normal = _normal_step(lin, lower, upper)
+    rhs_eq = lin.j_eq @ normal
+    high_in = np.maximum(-lin.c_in, lin.j_in @ normal)
+    direct = _active_set_step(hessian, lin, rhs_eq, high_in, lower, upper)
+    if direct is not None:
+        return direct
     qp = proxsuite.proxqp.dense.QP(n, n_eq, n_in + n)
     qp.settings.eps_abs = 1e-12
     qp.settings.eps_rel = 0.0
     qp.settings.max_iter = 1000
     rows = np.vstack([lin.j_in, np.eye(n)])
     low = np.concatenate([np.full(n_in, -1e20), lower])
-    high = np.concatenate([np.maximum(-lin.c_in, lin.j_in @ normal), upper])
-    qp.init(
-        hessian,
-        lin.gradient,
-        lin.j_eq if n_eq else None,
-        lin.j_eq @ normal if n_eq else None,
-        rows,
-        low,
-        high,
-    )
+    high = np.concatenate([high_in, upper])
+    qp.init(hessian, lin.gradient, lin.j_eq if n_eq else None, rhs_eq if n_eq else None,
+            rows, low, high)
     qp.solve()
     status = qp.results.info.status
     if status != proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED:
         return None
     z = qp.results.z
     return qp.results.x.copy(), qp.results.y.copy(), z[:n_in].copy(), z[n_in:].copy()
+
+
+def _active_set_step(hessian, lin, rhs_eq, high_in, lower, upper):
+    """KKT solve with the equalities and the inequalities active at x; None if not optimal."""
+    n = hessian.shape[0]
+    active = lin.c_in >= -1e-9
+    rows = np.vstack([lin.j_eq, lin.j_in[active]])
+    rhs = np.concatenate([rhs_eq, high_in[active]])
+    m = rows.shape[0]
+    kkt = np.block([[hessian, rows.T], [rows, np.zeros((m, m))]])
+    try:
+        solution = np.linalg.solve(kkt, np.concatenate([-lin.gradient, rhs]))
+    except np.linalg.LinAlgError:
+        return None
+    step, multipliers = solution[:n], solution[n:]
+    right = np.concatenate([-lin.gradient, rhs])
+    if not np.all(np.isfinite(solution)) or np.linalg.norm(kkt @ solution - right) > 1e-9 * (
+        1.0 + np.linalg.norm(right)
+    ):
+        return None  # singular KKT matrix (dependent constraint rows): leave it to proxsuite
+    z_in = np.zeros(lin.c_in.size)
+    z_in[active] = multipliers[lin.c_eq.size:]
+    slack = high_in - lin.j_in @ step
+    margin = 1e-12 * (1.0 + np.abs(high_in))
+    if (np.any(z_in < 0.0) or np.any(slack[~active] < -margin[~active])
+            or np.any(step < lower) or np.any(step > upper)):
+        return None
+    return step, multipliers[: lin.c_eq.size], z_in, np.zeros(n)
 
 
 def _convexify(hessian: np.ndarray, j_eq: np.ndarray) -> np.ndarray:

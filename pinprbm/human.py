@@ -27,7 +27,9 @@ from .errors import InvalidInputError, NotFoundError
 
 PACKAGE_DIR = "example-robot-data/robots/human_description"
 URDF_NAME = "robots/human.urdf"
-INSTALL_HINT = "install it with `pip install example-robot-data` (it ships the human URDF and meshes)"
+INSTALL_HINT = (
+    "install it with `pip install example-robot-data` (it ships the human URDF and meshes)"
+)
 
 #: Rotation of the root that maps URDF axes (X forward, Y up, Z right) to the world
 #: (X forward, Z up, Y left): a rotation of +90 degrees about X.
@@ -44,6 +46,7 @@ def human_description_dir() -> Path:
 
     Raises:
         NotFoundError: example-robot-data is not installed or has no human_description.
+
     """
     candidates: list[Path] = []
     try:
@@ -60,7 +63,9 @@ def human_description_dir() -> Path:
         if (path / URDF_NAME).is_file():
             return path
     raise NotFoundError(
-        "package", "example-robot-data (human_description)", [str(p) for p in candidates],
+        "package",
+        "example-robot-data (human_description)",
+        [str(p) for p in candidates],
         where=f"the Python environment; {INSTALL_HINT}",
     )
 
@@ -72,6 +77,7 @@ class HumanModel:
     Attributes:
         model: Pinocchio model, free-flyer root ``root_joint`` (nq = 43, nv = 42).
         visual_model: Visual geometry (meshes with absolute paths), or None.
+
     """
 
     model: pin.Model
@@ -96,6 +102,7 @@ class HumanModel:
 
         Raises:
             NotFoundError: no such joint.
+
         """
         if not self.model.existJointName(name):
             raise NotFoundError("joint", name, list(self.model.names)[1:], "the human model")
@@ -106,9 +113,12 @@ class HumanModel:
 
         Raises:
             NotFoundError: no such frame.
+
         """
         if not self.model.existFrame(name):
-            raise NotFoundError("frame", name, [f.name for f in self.model.frames], "the human model")
+            raise NotFoundError(
+                "frame", name, [f.name for f in self.model.frames], "the human model"
+            )
         return self.model.getFrameId(name)
 
     def body_joint(self, body: str) -> int:
@@ -127,6 +137,7 @@ def load_human(with_visuals: bool = True) -> HumanModel:
 
     Raises:
         NotFoundError: example-robot-data is missing.
+
     """
     root = human_description_dir()
     urdf = str(root / URDF_NAME)
@@ -134,7 +145,9 @@ def load_human(with_visuals: bool = True) -> HumanModel:
     share = root.parents[2]  # .../share, the directory that holds "example-robot-data"
     visual = None
     if with_visuals:
-        visual = pin.buildGeomFromUrdf(model, urdf, pin.GeometryType.VISUAL, package_dirs=[str(share)])
+        visual = pin.buildGeomFromUrdf(
+            model, urdf, pin.GeometryType.VISUAL, package_dirs=[str(share)]
+        )
     human = HumanModel(model, visual)
     for side in SIDES:
         foot = human.frame_id(f"{side}_foot")
@@ -180,6 +193,7 @@ def scale_segments(human: HumanModel, factors: Mapping[str, float | np.ndarray])
     Raises:
         NotFoundError: unknown body.
         InvalidInputError: factor not positive or not 1 or 3 numbers.
+
     """
     out = human.copy()
     model = out.model
@@ -200,7 +214,9 @@ def scale_segments(human: HumanModel, factors: Mapping[str, float | np.ndarray])
         if out.visual_model is not None:
             for geom in out.visual_model.geometryObjects:
                 if geom.parentJoint == joint:
-                    geom.placement = pin.SE3(geom.placement.rotation, geom.placement.translation * s)
+                    geom.placement = pin.SE3(
+                        geom.placement.rotation, geom.placement.translation * s
+                    )
                     geom.meshScale = np.asarray(geom.meshScale) * s
     return out
 
@@ -211,6 +227,7 @@ def set_body_inertias(human: HumanModel, inertias: Mapping[str, pin.Inertia]) ->
     Args:
         human: Model (not modified).
         inertias: Body name -> inertia in the body frame. Bodies not named keep their inertia.
+
     """
     out = human.copy()
     for body, inertia in inertias.items():

@@ -28,7 +28,11 @@ pi^2 EI / (4 L^2) is the one symmetric case: the straight beam is unstable and t
 shapes are mirror images. The solver returns the one that buckles downward (-y), the limit of
 the natural branch for a force direction approaching -180 deg from the lower half plane. Its
 starting guess comes from the closed form sqrt(F L^2 / EI) = K(sin(phi / 2)), phi the tip
-rotation.
+rotation. A transverse force or moment below 1e-12 of the axial force counts as zero there.
+
+Range: validated for load indices F L^2 / EI up to 12 in every direction (with tip moments) and
+tried up to about 100; the shooting sensitivity grows like exp(sqrt(F L^2 / EI)), so loads of
+index beyond about 200 fail with a RuntimeError (and take seconds below that).
 """
 
 from __future__ import annotations
@@ -299,7 +303,10 @@ def _continuation_kappa0(loads: _Loads) -> float:
         point, iterations = result
         if iterations <= 4:
             ds = min(1.6 * ds, _DS_MAX)
-    raise RuntimeError(f"elastica load continuation failed for loads {tuple(loads)}")
+    raise RuntimeError(
+        f"elastica load continuation failed for dimensionless loads {tuple(loads)}"
+        " (shooting is ill-conditioned for load indices F L^2 / EI beyond about 200)"
+    )
 
 
 # ---------------------------------------------------------------------------------------------
@@ -377,7 +384,10 @@ def _polish(loads: _Loads, k0: float):
         k0 -= step
     if abs(best[1]) <= 1e3 * tol:
         return best
-    raise RuntimeError(f"elastica Newton polishing did not converge for loads {tuple(loads)}")
+    raise RuntimeError(
+        f"elastica Newton polishing did not converge for dimensionless loads {tuple(loads)}"
+        " (shooting is ill-conditioned for load indices F L^2 / EI beyond about 200)"
+    )
 
 
 def _natural_kappa0(loads: _Loads) -> float:

@@ -145,3 +145,49 @@ def test_non_conservative_moment_is_refused(setup):
     problem = EquilibriumProblem(model, first.joints, first.springs, terms=[load])
     with pytest.raises(InvalidInputError, match="no potential"):
         problem.potential(problem.evaluation(q))
+
+
+def test_beams_on_an_earlier_branch_are_reordered_depth_first():
+    """A beam added to an earlier branch is refused until the model is rebuilt depth-first."""
+    from pinprbm.errors import InvalidInputError
+    from pinprbm.model_order import depth_first, is_depth_first
+
+    model = pin.Model()
+    model.gravity = pin.Motion(np.array([0.0, 0.0, -9.81, 0.0, 0.0, 0.0]))
+    hub = model.addJoint(0, pin.JointModelRY(), pin.SE3.Identity(), "hub")
+    model.appendBodyToJoint(hub, pin.Inertia.FromSphere(1.0, 0.1), pin.SE3.Identity())
+    for name, y in (("left", 0.1), ("right", -0.1)):
+        arm = model.addJoint(hub, pin.JointModelRX(), pin.SE3(np.eye(3), np.array([0, y, 0])),
+                             name)
+        model.addJointFrame(arm)
+        model.appendBodyToJoint(arm, pin.Inertia.FromSphere(0.5, 0.05),
+                                pin.SE3(np.eye(3), np.array([0.2, 0.0, 0.0])))
+    beam = BeamProperties(0.5, 2.0, mass_per_length=0.3)
+    left = add_prbm(model, beam, 4, parent_frame="left", name="lb")
+    right = add_prbm(model, beam, 4, parent_frame="right", name="rb")
+    assert not is_depth_first(model)
+    joints = ["left", "right", *left.joints, *right.joints]
+    with pytest.raises(InvalidInputError, match="depth-first"):
+        EquilibriumProblem(model, joints)
+    ordered = depth_first(model)
+    assert is_depth_first(ordered)
+    assert [f.name for f in ordered.frames] == [f.name for f in model.frames]
+    problem = EquilibriumProblem(ordered, joints, left.springs + right.springs)
+    q = np.linspace(-0.3, 0.4, ordered.nq)
+
+    def gradient(x):
+        return problem.potential(problem.evaluation(problem.with_free(q, x)))[1]
+
+    _, _, hessian = problem.potential(problem.evaluation(q))
+    assert_relative(hessian, numeric_gradient(gradient, q[problem.free_q]))
+    # Same kinematics: every frame where it was, for the same joint values by name.
+    q_old = np.zeros(model.nq)
+    for name in joints:
+        q_old[model.idx_qs[model.getJointId(name)]] = q[ordered.idx_qs[ordered.getJointId(name)]]
+    q_old[model.idx_qs[model.getJointId("hub")]] = q[ordered.idx_qs[ordered.getJointId("hub")]]
+    d_old, d_new = model.createData(), ordered.createData()
+    pin.framesForwardKinematics(model, d_old, q_old)
+    pin.framesForwardKinematics(ordered, d_new, q)
+    for i in range(len(model.frames)):
+        assert d_new.oMf[i].translation == pytest.approx(d_old.oMf[i].translation)
+    assert sum(i.mass for i in ordered.inertias) == pytest.approx(sum(i.mass for i in model.inertias))

@@ -1,0 +1,347 @@
+"""The subject model: the human model scaled to a static trial, with its markers registered.
+
+From the mean marker positions of a static (quiet standing) trial, Plug-in-Gait markers:
+
+1. Joint centres. Hip: Harrington et al. (2007, J Biomech 40:595) regression in the pelvis
+   frame from the pelvis width PW (ASIS-ASIS) and depth PD (mid-ASIS to mid-PSIS), mm:
+   posterior 0.24 PD + 9.9, inferior 0.30 PW + 10.9, lateral 0.33 PW + 7.3. Knee, ankle,
+   elbow: the lateral marker (KNE, ANK, ELB) moved medially by half the joint width plus the
+   marker radius, along the pelvis's medio-lateral axis (standing trial: feet forward, arms
+   hanging). Shoulder: ``shoulder_offset`` times the acromion-acromion distance below the SHO
+   marker; Rab et al. (2002, Gait Posture 15:113) give 0.17, but the default is 0 (the centre at
+   the marker): the arm markers of the bundled data set keep their distance to SHO within 4 mm
+   while the arm flexes 90 degrees relative to the thorax, as if the arm turned about the
+   marker, and the trial's marker fit is 11 mm with 0 against 19 mm with 0.17. Wrist: mid-point of WRA and WRB. CERV is the C7 marker.
+2. Segment lengths -> scale factors of the model's bodies (:func:`pinprbm.human.scale_segments`):
+   pelvis from the hip-centre distance (all three axes), thigh HJC-KJC, shank KJC-AJC, foot from
+   the ankle height above the floor, trunk from mid-hips to mid-shoulders, shoulders from the
+   shoulder-centre distance, upper arm SJC-EJC, forearm EJC-WJC.
+3. Static pose: root from the ISB pelvis frame of the markers, then inverse kinematics of the
+   joint centres (each on its model joint) with a weak pull towards the neutral posture for the
+   rotations the centres leave free (axial rotations, feet, head). Each marker's local offset is
+   then its position in its segment at that pose (the least-squares fit of one static frame, the
+   mean of the static frames).
+4. Inertias from de Leva (1996), see :mod:`pinprbm.anthropometry`, mass from the static trial's
+   standing ground force unless given.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import pinocchio as pin
+
+from . import anthropometry
+from .errors import InvalidInputError
+from .human import HumanModel, load_human, neutral_configuration, scale_segments, set_body_inertias
+from .ik import IKOptions, MarkerIK
+from .trial import Trial
+
+#: Marker -> body (URDF link) it is fixed to. PELO (a computed pelvis origin) is not used.
+MARKER_BODIES: dict[str, str] = {
+    **{m: "middle_head" for m in ("LFHD", "LBHD", "RFHD", "RBHD")},
+    **{m: "middle_thorax" for m in ("C7", "T10", "CLAV", "STRN", "RBAK")},
+    **{m: "middle_pelvis" for m in ("LASI", "RASI", "LPSI", "RPSI")},
+    **{
+        f"{p}{m}": f"{side}_{body}"
+        for p, side in (("L", "left"), ("R", "right"))
+        for m, body in (
+            ("SHO", "clavicle"),
+            ("UPA", "upperarm"),
+            ("ELB", "upperarm"),
+            ("WRA", "lowerarm"),
+            ("WRB", "lowerarm"),
+            ("FIN", "hand"),
+            ("THI", "upperleg"),
+            ("KNE", "upperleg"),
+            ("TIB", "lowerleg"),
+            ("ANK", "lowerleg"),
+            ("HEE", "foot"),
+            ("TOE", "foot"),
+        )
+    },
+}
+
+#: Joint centre -> model joint frame it defines, per side.
+JOINT_CENTRE_FRAMES = {
+    "HJC": "hip_Z",
+    "KJC": "knee_Z",
+    "AJC": "ankle_Z",
+    "SJC": "shoulder_Z",
+    "EJC": "elbow_Z",
+    "WJC": "wrist_Z",
+}
+
+# Unscaled model dimensions [m] (human.urdf), the denominators of the scale factors.
+MODEL_HIP_WIDTH = 2 * 0.082
+MODEL_HIP_BELOW_LUMBAR = 0.1
+MODEL_LUMBAR_TO_SHOULDER = 0.223 + 0.176 - 0.075
+MODEL_SHOULDER_HALF_WIDTH = 0.21
+MODEL_THIGH, MODEL_SHANK, MODEL_UPPERARM, MODEL_FOREARM = 0.439, 0.44, 0.276, 0.287
+
+
+@dataclass
+class SubjectOptions:
+    """Anthropometric inputs not measured by the markers.
+
+    Attributes:
+        mass: Body mass [kg]; None: from the standing ground force of the static trial.
+        knee_width: Femoral epicondyle breadth [m] (typical adult male value).
+        ankle_width: Malleolar breadth [m] (typical adult male value).
+        elbow_width: Humeral epicondyle breadth [m] (typical adult male value).
+        marker_diameter: Marker diameter [m].
+        shoulder_offset: Shoulder centre below the SHO marker / acromion distance [-].
+        static_frames: Number of first frames of the static trial to average (None: all).
+
+    """
+
+    mass: float | None = None
+    knee_width: float = 0.105
+    ankle_width: float = 0.072
+    elbow_width: float = 0.072
+    marker_diameter: float = 0.014
+    shoulder_offset: float = 0.0
+    static_frames: int | None = None
+
+    def __post_init__(self):
+        for name in ("knee_width", "ankle_width", "elbow_width", "marker_diameter"):
+            value = getattr(self, name)
+            if not 0 < value < 0.5:
+                raise InvalidInputError(f"{name} must be in (0, 0.5) m, got {value}")
+        if not 0 <= self.shoulder_offset < 0.5:
+            raise InvalidInputError(
+                f"shoulder_offset must be in [0, 0.5), got {self.shoulder_offset}"
+            )
+        if self.mass is not None and not 20 <= self.mass <= 300:
+            raise InvalidInputError(f"subject mass must be in [20, 300] kg, got {self.mass}")
+
+
+@dataclass
+class Subject:
+    """A scaled human model with its markers.
+
+    Attributes:
+        human: Scaled model, de Leva inertias, one operational frame ``marker_<NAME>`` per marker.
+        mass: Body mass [kg].
+        marker_names: Markers used (order of :attr:`marker_frames`).
+        marker_frames: Frame id of each marker.
+        q_static: Configuration fitted to the static trial.
+        joint_centres: Joint centres of the static trial, world frame [m].
+        scales: Scale factor of each body.
+        static_residual: Mean marker distance at the static pose [m].
+
+    """
+
+    human: HumanModel
+    mass: float
+    marker_names: list[str]
+    marker_frames: list[int]
+    q_static: np.ndarray
+    joint_centres: dict[str, np.ndarray] = field(default_factory=dict)
+    scales: dict[str, float | np.ndarray] = field(default_factory=dict)
+    static_residual: float = float("nan")
+
+    def __repr__(self) -> str:
+        return (
+            f"Subject(mass={self.mass:.1f} kg, markers={len(self.marker_names)}, "
+            f"static residual {1e3 * self.static_residual:.1f} mm)"
+        )
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    n = np.linalg.norm(v)
+    if not n > 1e-9:
+        raise InvalidInputError("two markers that define an axis coincide")
+    return v / n
+
+
+def pelvis_frame(m: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """Return the ISB pelvis frame (rotation with columns x forward, y up, z right; mid-ASIS).
+
+    Args:
+        m: Marker positions [m] with LASI, RASI, LPSI, RPSI.
+
+    """
+    mid_asis = 0.5 * (m["LASI"] + m["RASI"])
+    mid_psis = 0.5 * (m["LPSI"] + m["RPSI"])
+    z = _unit(m["RASI"] - m["LASI"])
+    x = _unit((mid_asis - mid_psis) - np.dot(mid_asis - mid_psis, z) * z)
+    y = np.cross(z, x)
+    return np.column_stack([x, y, z]), mid_asis
+
+
+def joint_centres(m: dict[str, np.ndarray], options: SubjectOptions) -> dict[str, np.ndarray]:
+    """Return joint centres and landmarks [m] from Plug-in-Gait markers (see module doc).
+
+    Keys: ``L_HJC, R_HJC, L_KJC, ..., L_WJC, R_WJC, MIDH, CERV``.
+    """
+    R, mid_asis = pelvis_frame(m)
+    pw = 1e3 * np.linalg.norm(m["RASI"] - m["LASI"])
+    pd = 1e3 * np.linalg.norm(0.5 * (m["LASI"] + m["RASI"]) - 0.5 * (m["LPSI"] + m["RPSI"]))
+    radius = 0.5 * options.marker_diameter
+    biacromial = np.linalg.norm(m["RSHO"] - m["LSHO"])
+    out = {}
+    for prefix, sign in (("L_", -1.0), ("R_", 1.0)):
+        side = prefix[0]
+        lateral = sign * R[:, 2]
+        local = 1e-3 * np.array([-0.24 * pd - 9.9, -0.30 * pw - 10.9, sign * (0.33 * pw + 7.3)])
+        out[prefix + "HJC"] = mid_asis + R @ local
+        out[prefix + "KJC"] = m[side + "KNE"] - (0.5 * options.knee_width + radius) * lateral
+        out[prefix + "AJC"] = m[side + "ANK"] - (0.5 * options.ankle_width + radius) * lateral
+        out[prefix + "SJC"] = m[side + "SHO"] - options.shoulder_offset * biacromial * R[:, 1]
+        out[prefix + "EJC"] = m[side + "ELB"] - (0.5 * options.elbow_width + radius) * lateral
+        out[prefix + "WJC"] = 0.5 * (m[side + "WRA"] + m[side + "WRB"])
+    out["MIDH"] = 0.5 * (out["L_HJC"] + out["R_HJC"])
+    out["CERV"] = m["C7"].copy()
+    return out
+
+
+def scale_factors(jc: dict[str, np.ndarray], floor: float) -> dict[str, float]:
+    """Return the scale factor of each body from joint centres [m] and the floor height [m]."""
+    d = lambda a, b: float(np.linalg.norm(jc[a] - jc[b]))  # noqa: E731
+    s_pelvis = d("L_HJC", "R_HJC") / MODEL_HIP_WIDTH
+    mid_sjc = 0.5 * (jc["L_SJC"] + jc["R_SJC"])
+    trunk = np.linalg.norm(mid_sjc - jc["MIDH"]) - MODEL_HIP_BELOW_LUMBAR * s_pelvis
+    s_trunk = trunk / MODEL_LUMBAR_TO_SHOULDER
+    s_shoulder = 0.5 * d("L_SJC", "R_SJC") / MODEL_SHOULDER_HALF_WIDTH
+    from .human import ANKLE_HEIGHT
+
+    factors: dict[str, float | np.ndarray] = {
+        "middle_pelvis": s_pelvis,
+        "middle_abdomen": s_trunk,
+        "middle_thorax": s_trunk,
+        "middle_head": s_trunk,
+    }
+    for prefix, side in (("L_", "left"), ("R_", "right")):
+        s_forearm = d(prefix + "EJC", prefix + "WJC") / MODEL_FOREARM
+        factors.update(
+            {
+                f"{side}_clavicle": np.array([s_trunk, s_trunk, s_shoulder]),
+                f"{side}_upperleg": d(prefix + "HJC", prefix + "KJC") / MODEL_THIGH,
+                f"{side}_lowerleg": d(prefix + "KJC", prefix + "AJC") / MODEL_SHANK,
+                f"{side}_foot": (jc[prefix + "AJC"][2] - floor) / ANKLE_HEIGHT,
+                f"{side}_upperarm": d(prefix + "SJC", prefix + "EJC") / MODEL_UPPERARM,
+                f"{side}_lowerarm": s_forearm,
+                f"{side}_hand": s_forearm,
+            }
+        )
+    for body, s in factors.items():
+        if not np.all((np.asarray(s) > 0.5) & (np.asarray(s) < 2.0)):
+            raise InvalidInputError(
+                f"scale factor of {body} is {s}: the static trial's markers do not look like a "
+                "standing person with the Plug-in-Gait marker set"
+            )
+    return factors
+
+
+def _add_marker_frames(human: HumanModel, names, q: np.ndarray, positions: dict) -> list[int]:
+    model = human.model
+    data = model.createData()
+    pin.framesForwardKinematics(model, data, q)
+    ids = []
+    for name in names:
+        body = human.frame_id(MARKER_BODIES[name])
+        frame = model.frames[body]
+        local = data.oMf[body].actInv(positions[name])
+        placement = frame.placement * pin.SE3(np.eye(3), local)
+        ids.append(
+            model.addFrame(
+                pin.Frame(
+                    f"marker_{name}", frame.parentJoint, body, placement, pin.FrameType.OP_FRAME
+                )
+            )
+        )
+    return ids
+
+
+def static_floor(trial: Trial, markers: dict[str, np.ndarray], options: SubjectOptions) -> float:
+    """Return the floor height [m]: the plates' COP height, else the heel markers less a radius."""
+    loaded = [p.cop[:, 2][p.force[:, 2] > 50.0] for p in trial.plates]
+    loaded = [c for c in loaded if c.size]
+    if loaded:
+        return float(np.median(np.concatenate(loaded)))
+    return float(min(markers["LHEE"][2], markers["RHEE"][2]) - 0.5 * options.marker_diameter)
+
+
+def build_subject(
+    static: Trial, options: SubjectOptions | None = None, human: HumanModel | None = None
+) -> Subject:
+    """Scale the human model to a static trial and register its markers.
+
+    Args:
+        static: Quiet standing trial (or the first frames of a trial) with Plug-in-Gait markers
+            and, unless ``options.mass`` is given, force plates under the feet.
+        options: Anthropometric inputs.
+        human: Unscaled model (default: :func:`pinprbm.human.load_human`).
+
+    Raises:
+        InvalidInputError: markers missing, no force to weigh the subject, odd proportions.
+
+    """
+    options = options or SubjectOptions()
+    names = list(MARKER_BODIES)
+    static.require_markers(names)
+    frames = (
+        static.markers if options.static_frames is None else static.markers[: options.static_frames]
+    )
+    with np.errstate(all="ignore"):
+        mean = np.nanmean(frames, axis=0)
+    m = {n: mean[static.marker_index(n)] for n in names}
+    bad = [n for n in names if not np.isfinite(m[n]).all()]
+    if bad:
+        raise InvalidInputError(f"markers {', '.join(bad)} are missing in every static frame")
+    mass = options.mass
+    if mass is None:
+        if not static.plates:
+            raise InvalidInputError(
+                f"{static.source or 'the static trial'} has no force plates to weigh the subject; "
+                "give the subject mass (--subject-mass)"
+            )
+        n = frames.shape[0]
+        mass = anthropometry.mass_from_weight(sum(p.force[:n, 2] for p in static.plates))
+    jc = joint_centres(m, options)
+    factors = scale_factors(jc, static_floor(static, m, options))
+    base = human if human is not None else load_human()
+    scaled = scale_segments(base, factors)
+
+    # Static pose: root on the markers' pelvis frame, neutral joints, then refits.
+    R, _ = pelvis_frame(m)
+    hip_mid_local = 0.5 * (
+        scaled.model.jointPlacements[scaled.joint_id("left_hip_Z")].translation
+        + scaled.model.jointPlacements[scaled.joint_id("right_hip_Z")].translation
+    )
+    q = neutral_configuration(scaled)
+    q[:7] = pin.SE3ToXYZQUAT(pin.SE3(R, jc["MIDH"] - R @ hip_mid_local))
+    centre_keys = [p + k for p in ("L_", "R_") for k in JOINT_CENTRE_FRAMES]
+    centre_frames = [
+        scaled.frame_id(("left_" if k[0] == "L" else "right_") + JOINT_CENTRE_FRAMES[k[2:]])
+        for k in centre_keys
+    ]
+    options_ik = IKOptions(first_iterations=100, posture_weight=1e-4)
+    ik = MarkerIK(scaled.model, centre_frames, options=options_ik)
+    q, _, _, _ = ik.solve_frame(q, np.array([jc[k] for k in centre_keys]), 100)
+    ids = _add_marker_frames(scaled, names, q, m)
+
+    # Inertias from the landmarks at the static pose.
+    data = scaled.model.createData()
+    pin.framesForwardKinematics(scaled.model, data, q)
+    head = data.oMf[scaled.frame_id("middle_head")]
+    trunk_length = np.linalg.norm(jc["CERV"] - jc["MIDH"])
+    head_length = anthropometry.DE_LEVA_MALE["head"].length * trunk_length / 0.6033
+    landmarks = dict(jc)
+    landmarks["VERT"] = jc["CERV"] + head_length * head.rotation[:, 1]
+    for prefix in ("L_", "R_"):
+        side = prefix[0]
+        landmarks[prefix + "LMAL"] = jc[prefix + "AJC"]
+        landmarks[prefix + "MET3"] = m[side + "FIN"]
+        landmarks[prefix + "HEEL"] = m[side + "HEE"]
+        landmarks[prefix + "TTIP"] = m[side + "TOE"]
+    placements = {b: data.oMf[scaled.frame_id(b)] for b in anthropometry.BODY_SEGMENTS}
+    inertias = anthropometry.body_inertias(mass, landmarks, placements)
+    final = set_body_inertias(scaled, inertias)
+    ik = MarkerIK(final.model, ids)
+    residual = float(
+        np.mean(np.linalg.norm(ik.positions(q) - np.array([m[n] for n in names]), axis=1))
+    )
+    return Subject(final, float(mass), names, ids, q, jc, factors, residual)

@@ -1,0 +1,48 @@
+"""Shared fixtures: the bundled stoop lift, its subject and one pipeline run per session."""
+
+import pytest
+
+from pinprbm.lift import LiftOptions, run_lift
+from pinprbm.lifting_data import BOX_MASS, BundledTrial
+from pinprbm.subject import build_subject
+from pinprbm.trial import load_trial
+
+
+@pytest.fixture(scope="session")
+def bundled():
+    """Return the paths of the bundled trial."""
+    return BundledTrial()
+
+
+@pytest.fixture(scope="session")
+def stoop_trial(bundled):
+    """Return the bundled stoop1 trial with forces and box."""
+    return load_trial(bundled.c3d, bundled.forces, bundled.box)
+
+
+@pytest.fixture(scope="session")
+def static_trial(bundled):
+    """Return the bundled quiet standing trial."""
+    return load_trial(bundled.static_c3d, bundled.static_forces)
+
+
+@pytest.fixture(scope="session")
+def subject(static_trial):
+    """Return the subject scaled to the static trial."""
+    return build_subject(static_trial)
+
+
+@pytest.fixture(scope="session")
+def lift_result(stoop_trial, subject):
+    """Return the pipeline run on stoop1 without exoskeleton."""
+    return run_lift(stoop_trial, subject, LiftOptions(box_mass=BOX_MASS))
+
+
+@pytest.fixture(scope="session")
+def exo_lift(stoop_trial, subject):
+    """Return the exoskeleton hook and the pipeline run on stoop1 with the exoskeleton."""
+    from pinprbm.exo_trial import TrialExoskeleton
+
+    exoskeleton = TrialExoskeleton(subject.human)
+    result = run_lift(stoop_trial, subject, LiftOptions(box_mass=BOX_MASS), exoskeleton)
+    return exoskeleton, result

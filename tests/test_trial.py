@@ -1,0 +1,107 @@
+import ezc3d
+import numpy as np
+import pytest
+
+from pinprbm.errors import InvalidInputError, PinprbmError
+from pinprbm.subject import build_subject
+from pinprbm.trial import load_trial, read_c3d, read_force_csv
+
+
+def write_c3d(path, names, points_m, rate=50.0, plate=None):
+    """Write a C3D (mm) with markers (frames, markers, 3) [m] and optionally one type-2 plate."""
+    c = ezc3d.c3d()
+    c["parameters"]["POINT"]["RATE"]["value"] = [rate]
+    c["parameters"]["POINT"]["LABELS"]["value"] = tuple(names)
+    c["parameters"]["POINT"]["UNITS"]["value"] = ["mm"]
+    n = points_m.shape[0]
+    data = np.ones((4, len(names), n))
+    data[:3] = np.transpose(points_m, (2, 1, 0)) * 1e3
+    c["data"]["points"] = data
+    if plate is not None:
+        c["parameters"]["ANALOG"]["RATE"]["value"] = [2 * rate]
+        c["parameters"]["ANALOG"]["LABELS"]["value"] = tuple(f"ch{i}" for i in range(6))
+        analogs = np.zeros((1, 6, 2 * n))
+        analogs[0, 2] = plate
+        c["data"]["analogs"] = analogs
+        fp = c["parameters"]["FORCE_PLATFORM"]
+        fp["USED"]["value"] = [1]
+        fp["TYPE"]["value"] = [2]
+        fp["ZERO"]["value"] = [1, 0]
+        fp["CORNERS"]["value"] = np.array(
+            [[600.0, 0, 0], [0, 0, 0], [0, 400, 0], [600, 400, 0]]
+        ).T.reshape(3, 4, 1)
+        fp["ORIGIN"]["value"] = np.array([[0.0], [0.0], [-40.0]])
+        fp["CHANNEL"]["value"] = np.array([[1], [2], [3], [4], [5], [6]])
+        fp["CAL_MATRIX"]["value"] = np.zeros((6, 6, 1))
+    c.write(str(path))
+
+
+def test_bundled_trial_is_in_metres(stoop_trial):
+    """The bundled C3D (mm) is read in metres with its two plates and the box."""
+    assert stoop_trial.n_frames == 181 and stoop_trial.rate == 50.0
+    assert len(stoop_trial.marker_names) == 38 and len(stoop_trial.plates) == 2
+    assert 1.4 < stoop_trial.marker("C7")[0, 2] < 1.6
+    assert stoop_trial.box is not None and stoop_trial.gaps.summary() == "no marker gaps"
+
+
+def test_force_plate_inside_c3d(tmp_path):
+    """A force plate stored in a C3D's analogs is read as a ground reaction at the marker rate."""
+    markers = np.zeros((20, 1, 3)) + [0.1, 0.2, 0.3]
+    write_c3d(tmp_path / "plate.c3d", ["M"], markers, plate=800.0)
+    trial = read_c3d(tmp_path / "plate.c3d")
+    assert len(trial.plates) == 1
+    force = trial.plates[0].force
+    assert force.shape == (20, 3)
+    np.testing.assert_allclose(force[:, 2], 800.0)  # upwards on the subject
+    np.testing.assert_allclose(trial.plates[0].cop[:, :2], [[0.3, 0.2]] * 20, atol=1e-9)
+
+
+def test_gaps_filled_or_reported(tmp_path):
+    """A short gap is filled by interpolation, a long one left NaN, and both are reported."""
+    t = np.arange(60) / 50.0
+    markers = np.stack([np.c_[t, 0 * t, 1 + 0 * t], np.c_[0 * t, t, 1 + 0 * t]], axis=1)
+    markers[10:13, 0] = np.nan
+    markers[20:45, 1] = np.nan
+    write_c3d(tmp_path / "gaps.c3d", ["A", "B"], markers)
+    trial = read_c3d(tmp_path / "gaps.c3d", max_gap=10)
+    np.testing.assert_allclose(trial.marker("A")[10:13, 0], t[10:13], atol=1e-6)
+    assert np.isnan(trial.marker("B")[20:45]).all()
+    assert trial.gaps.filled == [("A", 10, 3)] and trial.gaps.unfilled == [("B", 20, 25)]
+    assert "1 gaps left unfilled: B" in trial.gaps.summary()
+
+
+def test_not_a_c3d(tmp_path):
+    """A file that is not a C3D gives a clear pinprbm error."""
+    path = tmp_path / "fake.c3d"
+    path.write_text("hello, I am a CSV\n1,2,3\n")
+    with pytest.raises(InvalidInputError, match="not a C3D"):
+        read_c3d(path)
+
+
+def test_force_file_length_mismatch(bundled, tmp_path):
+    """A force file with fewer rows than marker frames is refused, naming both counts."""
+    rows = np.loadtxt(bundled.forces, delimiter=",")[:-5]
+    short = tmp_path / "short.csv"
+    np.savetxt(short, rows, delimiter=",")
+    with pytest.raises(InvalidInputError, match="176 rows but the markers have 181"):
+        load_trial(bundled.c3d, short)
+
+
+def test_force_file_rate_mismatch(bundled, tmp_path):
+    """A force file sampled at another rate than the markers is refused."""
+    rows = np.loadtxt(bundled.forces, delimiter=",")
+    rows[:, 0] = rows[0, 0] + np.arange(rows.shape[0]) / 100.0
+    fast = tmp_path / "fast.csv"
+    np.savetxt(fast, rows, delimiter=",")
+    with pytest.raises(InvalidInputError, match="100 Hz but the markers at 50 Hz"):
+        read_force_csv(fast, 181, 50.0)
+
+
+def test_missing_markers_are_named(tmp_path, static_trial):
+    """A C3D without the Plug-in-Gait markers names the missing ones."""
+    names = [n for n in static_trial.marker_names if n not in ("LKNE", "RASI")]
+    idx = [static_trial.marker_index(n) for n in names]
+    write_c3d(tmp_path / "few.c3d", names, static_trial.markers[:, idx])
+    trial = read_c3d(tmp_path / "few.c3d")
+    with pytest.raises(PinprbmError, match="lacks the markers RASI, LKNE"):
+        build_subject(trial)
