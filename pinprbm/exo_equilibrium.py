@@ -89,13 +89,20 @@ class ExoskeletonSolver:
         )
         self.data = assembly.model.createData()
 
-    def solve(self, q_human: np.ndarray, previous: ExoEquilibrium | None = None) -> ExoEquilibrium:
+    def solve(
+        self,
+        q_human: np.ndarray,
+        previous: ExoEquilibrium | None = None,
+        before: ExoEquilibrium | None = None,
+    ) -> ExoEquilibrium:
         """Equilibrium of the exoskeleton for the human configuration `q_human`.
 
         Args:
             q_human: Human configuration (nq of the human model).
             previous: Equilibrium of a nearby posture to start from; None starts from the
                 unloaded exoskeleton with the continuation.
+            before: The equilibrium before `previous` in a sequence of postures: the start is
+                then extrapolated linearly from the two (a trial's frames are evenly spaced).
 
         Raises:
             NotConvergedError: No equilibrium found (carries the last iterate).
@@ -103,8 +110,15 @@ class ExoskeletonSolver:
         if previous is None:
             q, multipliers = self._continuation(q_human)
         else:
-            q = self.assembly.configuration(q_human, previous.q[self.assembly.human_nq :])
+            q_exo = previous.q[self.assembly.human_nq :]
             multipliers = previous.equilibrium.multipliers
+            if before is not None:
+                q_exo = 2.0 * q_exo - before.q[self.assembly.human_nq :]
+                multipliers = {
+                    name: 2.0 * y - before.equilibrium.multipliers[name]
+                    for name, y in multipliers.items()
+                }
+            q = self.assembly.configuration(q_human, q_exo)
         equilibrium = solve_equilibrium(self.problem, q, self.options, multipliers)
         return self._result(equilibrium)
 

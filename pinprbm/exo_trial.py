@@ -66,10 +66,12 @@ class TrialExoskeleton:
     def solve_frame(self, q_human: np.ndarray, frame_index: int) -> ExoFrameResult:
         """Solve the exoskeleton on `q_human`; return its wrenches on the human and columns."""
         previous = self.results[-1] if self.results else None
+        before = self.results[-2] if len(self.results) > 1 else None
+        starts = [(previous, before), (previous, None), (None, None)] if previous else [(None, None)]
         result = None
-        for start in ([previous, None] if previous is not None else [None]):
+        for start, earlier in starts:
             try:
-                result = self.solver.solve(q_human, start)
+                result = self.solver.solve(q_human, start, earlier)
                 break
             except NotConvergedError:
                 continue

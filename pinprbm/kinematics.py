@@ -47,6 +47,8 @@ def load_hessian(jacobian: np.ndarray, force: np.ndarray, moment: np.ndarray | N
     Returns:
         Symmetric n x n matrix d^2(-f . p - m . theta)/dq^2 [N m / rad^2 and similar].
     """
+    if not jacobian.any():  # a point that no free joint moves (e.g. on the held human)
+        return np.zeros((jacobian.shape[1], jacobian.shape[1]))
     linear, angular = jacobian[:3], jacobian[3:]
     # coupling[a, b] = w_a . (A_b x f) = -w_a . (f x A_b), valid for a upstream of or equal to b.
     coupling = angular.T @ (pin.skew(force) @ linear)
@@ -107,7 +109,7 @@ class Evaluation:
         self.free_v = free_v
         pin.computeJointJacobians(model, data, q)
         pin.updateFramePlacements(model, data)
-        self._points: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
+        self._points: dict[Point, tuple[np.ndarray, np.ndarray]] = {}
         self._frame_ids = {} if frame_ids is None else frame_ids
 
     def frame(self, name: str) -> int:
@@ -118,7 +120,7 @@ class Evaluation:
 
     def point(self, point: Point) -> tuple[np.ndarray, np.ndarray]:
         """Position [m] (3,) and Jacobian (6 x n_free) of `point` in world axes."""
-        key = (point.frame, *point.offset)
+        key = point  # identity: the cache holds the point, so its id is not reused
         if key not in self._points:
             frame = self.frame(point.frame)
             placement = self.data.oMf[frame]

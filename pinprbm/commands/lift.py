@@ -16,6 +16,14 @@ HELP = "joint moments and L5/S1 loads of a lifting trial (default: the bundled s
 
 def add_arguments(parser) -> None:
     """Add the options of ``pinprbm lift``."""
+    add_input_arguments(parser)
+    parser.add_argument("--no-exo", action="store_true", help="without the exoskeleton")
+    parser.add_argument("--out", type=Path, default=Path("loads.csv"), help="FILE.csv or FILE.sto")
+    parser.add_argument("--plot", type=Path, metavar="FILE.png", help="plot the L5/S1 moment")
+
+
+def add_input_arguments(parser) -> None:
+    """Add the options that choose the trial, the subject and the pipeline (shared by sweep)."""
     parser.add_argument("--c3d", type=Path, help="markers (C3D); default: the bundled stoop1 trial")
     parser.add_argument("--forces", type=Path, help="force CSV (t, then Fxyz, COPxyz per plate)")
     parser.add_argument("--box", type=Path, help="box trajectory CSV (t, x, z, angle)")
@@ -23,7 +31,6 @@ def add_arguments(parser) -> None:
     parser.add_argument("--static-forces", type=Path, help="force CSV of the static trial")
     parser.add_argument("--subject-mass", type=float, metavar="KG", help="body mass [kg]")
     parser.add_argument("--box-mass", type=float, metavar="KG", help="box mass [kg] (bundled: 15)")
-    parser.add_argument("--no-exo", action="store_true", help="without the exoskeleton")
     parser.add_argument(
         "--cutoff",
         type=float,
@@ -38,8 +45,6 @@ def add_arguments(parser) -> None:
         metavar="FRAMES",
         help="longest marker gap filled by interpolation (default 10)",
     )
-    parser.add_argument("--out", type=Path, default=Path("loads.csv"), help="FILE.csv or FILE.sto")
-    parser.add_argument("--plot", type=Path, metavar="FILE.png", help="plot the L5/S1 moment")
 
 
 def make_exoskeleton(args, subject):
@@ -64,7 +69,7 @@ def _progress():
     return show
 
 
-def _inputs(args):
+def _inputs(args, human=None):
     from ..lifting_data import BOX_MASS, BundledTrial
     from ..subject import SubjectOptions, build_subject
     from ..trial import load_trial
@@ -76,7 +81,7 @@ def _inputs(args):
         trial = load_trial(b.c3d, b.forces, b.box, args.max_gap)
         static = load_trial(b.static_c3d, b.static_forces, None, args.max_gap)
         box_mass = BOX_MASS if args.box_mass is None else args.box_mass
-        subject = build_subject(static, SubjectOptions(mass=args.subject_mass))
+        subject = build_subject(static, SubjectOptions(mass=args.subject_mass), human)
         return trial, subject, box_mass, True
     trial = load_trial(args.c3d, args.forces, args.box, args.max_gap)
     if args.static is not None:
@@ -84,20 +89,26 @@ def _inputs(args):
         options = SubjectOptions(mass=args.subject_mass)
     else:
         static, options = trial, SubjectOptions(mass=args.subject_mass, static_frames=10)
-    return trial, build_subject(static, options), args.box_mass, False
+    return trial, build_subject(static, options, human), args.box_mass, False
 
 
-def run(args) -> int:
-    """Run ``pinprbm lift``; return the exit status."""
-    from ..export import FORMATS, write_loads
-    from ..lift import LiftOptions, run_lift
+def lift_inputs(args, human=None):
+    """Build the trial, the subject and the pipeline options from the input options.
 
-    if args.out.suffix.lower() not in FORMATS:
-        raise InvalidInputError(f"--out {args.out} must end in .csv or .sto")
-    if args.plot is not None:
-        _matplotlib()  # fail before the run, not after it
-    start = time.perf_counter()
-    trial, subject, box_mass, bundled = _inputs(args)
+    Args:
+        args: Parsed options of :func:`add_input_arguments`.
+        human: Unscaled human model (default: :func:`pinprbm.human.load_human`, with visuals).
+
+    Returns:
+        ``(trial, subject, lift_options, bundled)``; bundled: whether it is the bundled trial.
+
+    Raises:
+        InvalidInputError: unreadable or inconsistent files, no force plates.
+
+    """
+    from ..lift import LiftOptions
+
+    trial, subject, box_mass, bundled = _inputs(args, human)
     if not trial.plates:
         raise InvalidInputError(f"{trial.source} has no force plates; give --forces")
     two_plates = len(trial.plates) >= 2
@@ -107,20 +118,31 @@ def run(args) -> int:
         box_plate=trial.plates[0].name if two_plates and box_mass is not None else None,
         box_mass=box_mass,
     )
-    exo = None if args.no_exo else make_exoskeleton(args, subject)
-    result = run_lift(trial, subject, options, exoskeleton=exo, progress=_progress())
+    return trial, subject, options, bundled
+
+
+def run(args) -> int:
+    """Run ``pinprbm lift``; return the exit status."""
+    from ..export import FORMATS, write_loads
+    from ..lift import run_lift
+
+    if args.out.suffix.lower() not in FORMATS:
+        raise InvalidInputError(f"--out {args.out} must end in .csv or .sto")
+    if args.plot is not None:
+        _matplotlib()  # fail before the run, not after it
+    start = time.perf_counter()
+    trial, subject, options, bundled = lift_inputs(args)
+    box_mass = options.box_mass
+    baseline = run_lift(trial, subject, options, progress=_progress())
+    result = baseline
+    if not args.no_exo:
+        exo = make_exoskeleton(args, subject)
+        result = run_lift(trial, subject, options, exoskeleton=exo, progress=_progress())
     write_loads(result, args.out)
     if args.plot is not None:
-        _plot(result, args.plot, bundled)
+        _plot(baseline, None if args.no_exo else result, args.plot, bundled)
     wall = time.perf_counter() - start
-    k = int(np.argmax(result.l5s1_extension))
-    exo_text = (
-        "with the exoskeleton"
-        if result.exoskeleton
-        else (
-            "without the exoskeleton"
-        )
-    )
+    exo_text = "without the exoskeleton" if args.no_exo else "with the exoskeleton"
     print(f"pinprbm lift: {trial.source}, {trial.n_frames} frames at {trial.rate:g} Hz, {exo_text}")
     print(
         f"  subject {subject.mass:.1f} kg, box {box_mass or 0:g} kg, cut-off {args.cutoff:g} Hz; "
@@ -131,10 +153,12 @@ def run(args) -> int:
         f"max {1e3 * np.nanmax(result.marker_max):.1f} mm; IK converged "
         f"{int(result.converged.sum())}/{result.converged.size} frames"
     )
-    print(
-        f"  peak L5/S1 extension moment {result.l5s1_extension[k]:.1f} N m at "
-        f"{result.time[k] - result.time[0]:.2f} s (bottom-up {np.max(result.l5s1_extension_bottom_up):.1f} N m)"
-    )
+    print("  peak L5/S1 extension moment " + _peak_text(baseline) + " without the exoskeleton")
+    if not args.no_exo:
+        change = result.l5s1_extension.max() / baseline.l5s1_extension.max() - 1.0
+        print("  peak L5/S1 extension moment " + _peak_text(result)
+              + f" with the exoskeleton ({100 * change:+.1f} %)")
+        print("  exoskeleton: " + _exo_summary(result))
     print(
         f"  max pelvis residual {np.max(np.linalg.norm(result.pelvis_residual[:, :3], axis=1)):.1f} N, "
         f"{np.max(np.linalg.norm(result.pelvis_residual[:, 3:], axis=1)):.1f} N m"
@@ -155,14 +179,37 @@ def _matplotlib():
     return plt
 
 
-def _plot(result, path: Path, bundled: bool) -> None:
+def _peak_text(result) -> str:
+    k = int(np.nanargmax(result.l5s1_extension))
+    return (f"{result.l5s1_extension[k]:.1f} N m at {result.time[k] - result.time[0]:.2f} s "
+            f"(bottom-up {np.nanmax(result.l5s1_extension_bottom_up):.1f} N m)")
+
+
+def _exo_summary(result) -> str:
+    """Frames converged and stable, peak string tension and foot force of a run with the exo."""
+    columns = result.extra_columns
+    frames = columns["exo_converged"].size
+    tension = max(np.nanmax(columns[f"exo_{side}_string_tension_N"]) for side in ("left", "right"))
+    foot = max(
+        np.nanmax(np.linalg.norm([columns[f"exo_{side}_foot_{a}"] for a in ("fx", "fy", "fz")],
+                                 axis=0))
+        for side in ("left", "right")
+    )
+    return (f"{int(np.sum(columns['exo_converged']))}/{frames} frames converged, "
+            f"{int(np.sum(columns['exo_stable']))}/{frames} stable; peak string tension "
+            f"{tension:.0f} N, peak foot force {foot:.0f} N")
+
+
+def _plot(baseline, with_exo, path: Path, bundled: bool) -> None:
+    """L5/S1 extension moment over time, without and with the exoskeleton, and published."""
     from ..lifting_data import published_l5s1
 
     plt = _matplotlib()
     fig, ax = plt.subplots(figsize=(7, 4))
-    t = result.time - result.time[0]
-    ax.plot(t, result.l5s1_extension, label="pinprbm, top-down")
-    ax.plot(t, result.l5s1_extension_bottom_up, "--", label="pinprbm, bottom-up")
+    t = baseline.time - baseline.time[0]
+    ax.plot(t, baseline.l5s1_extension, label="pinprbm, without exoskeleton")
+    if with_exo is not None:
+        ax.plot(t, with_exo.l5s1_extension, label="pinprbm, with exoskeleton")
     if bundled:
         for key, (tp, m) in published_l5s1().items():
             ax.plot(tp, m, ":", label=f"published, {key.replace('_', '-')}")
