@@ -7,7 +7,6 @@ models by SQP steps solved with proxsuite, and the joint loads of a person weari
 __version__ = "0.1.0"
 
 from .errors import InvalidInputError, NotConvergedError, NotFoundError, PinprbmError
-
 from .human import HumanModel, load_human, neutral_configuration
 from .inverse_dynamics import ExternalWrench
 from .lift import ExoFrameResult, Exoskeleton, LiftOptions, LiftResult, run_lift

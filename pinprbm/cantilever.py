@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from .beam import BeamProperties, Prbm, cantilever
+from .beam import BeamProperties, cantilever
 from .equilibrium import Equilibrium, EquilibriumProblem, SolverOptions, solve_equilibrium
 from .errors import InvalidInputError
 from .kinematics import Point

@@ -67,10 +67,12 @@ class PointOnTarget(Constraint):
         self.name = name or f"{point.frame}_on_target"
 
     def evaluate(self, ev):
+        """See :meth:`Constraint.evaluate`."""
         position, jacobian = ev.point(self.point)
         return self.select @ (position - self.target), self.select @ jacobian[:3]
 
     def hessian(self, ev, multiplier):
+        """See :meth:`Constraint.hessian`."""
         return load_hessian(ev.point(self.point)[1], -(self.select.T @ multiplier))
 
     def force(self, multiplier: np.ndarray) -> np.ndarray:
@@ -90,11 +92,13 @@ class PointsTogether(Constraint):
         self.name = name or f"{a.frame}_to_{b.frame}"
 
     def evaluate(self, ev):
+        """See :meth:`Constraint.evaluate`."""
         p_a, j_a = ev.point(self.a)
         p_b, j_b = ev.point(self.b)
         return self.select @ (p_a - p_b), self.select @ (j_a[:3] - j_b[:3])
 
     def hessian(self, ev, multiplier):
+        """See :meth:`Constraint.hessian`."""
         force = self.select.T @ multiplier
         return load_hessian(ev.point(self.a)[1], -force) + load_hessian(ev.point(self.b)[1], force)
 
@@ -127,6 +131,7 @@ class FrameAngle(Constraint):
         self.name = name or f"{frame}_angle"
 
     def evaluate(self, ev):
+        """See :meth:`Constraint.evaluate`."""
         angular = ev.point(Point(self.frame))[1][3:]
         if np.max(np.linalg.norm(np.cross(angular.T, self.axis), axis=1), initial=0.0) > 1e-9:
             raise InvalidInputError(
@@ -167,10 +172,12 @@ class StringConstraint(Constraint):
         return span / length, length, j_a, j_b
 
     def evaluate(self, ev):
+        """See :meth:`Constraint.evaluate`."""
         direction, length, j_a, j_b = self._geometry(ev)
         return np.array([length - self.rest_length]), (direction @ (j_a[:3] - j_b[:3]))[None, :]
 
     def hessian(self, ev, multiplier):
+        """See :meth:`Constraint.hessian`."""
         direction, length, j_a, j_b = self._geometry(ev)
         tension = float(multiplier[0])
         relative = j_a[:3] - j_b[:3]
@@ -223,6 +230,7 @@ class LinearConstraint(Constraint):
         self._columns = [free_joints.index(joint) for joint in self.joints]
 
     def evaluate(self, ev):
+        """See :meth:`Constraint.evaluate`."""
         jacobian = np.zeros((self.size, ev.free_v.size))
         jacobian[:, self._columns] = self.matrix
         return jacobian @ ev.q[ev.free_q] - self.rhs, jacobian

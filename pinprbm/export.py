@@ -17,12 +17,11 @@ Columns, in order:
 
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
+from .atomic import write_atomic
 from .errors import InvalidInputError
 from .lift import LiftResult
 
@@ -87,19 +86,5 @@ def write_loads(result: LiftResult, path) -> Path:
     path = Path(path)
     if path.suffix.lower() not in FORMATS:
         raise InvalidInputError(f"output {path} must end in one of {', '.join(FORMATS)}")
-    if not path.parent.resolve().is_dir():
-        raise InvalidInputError(f"directory {path.parent} of the output does not exist")
     names, data = table(result)
-    text = _format(path, names, data)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", newline="\n") as stream:
-            stream.write(text)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes it private; give it a normal file's mode
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
+    return write_atomic(path, _format(path, names, data))

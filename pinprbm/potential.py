@@ -54,6 +54,7 @@ class Springs(PotentialTerm):
         return self.stiffness * (q[self.index_q] - self.rest)
 
     def evaluate(self, ev):
+        """See :meth:`PotentialTerm.evaluate`."""
         deflection = ev.q[self.index_q] - self.rest
         torques = np.zeros(ev.model.nv)
         rates = np.zeros(ev.model.nv)
@@ -71,6 +72,7 @@ class Gravity(PotentialTerm):
         self.data = model.createData()
 
     def evaluate(self, ev):
+        """See :meth:`PotentialTerm.evaluate`."""
         model, q, free = ev.model, ev.q, ev.free_v
         energy = pin.computePotentialEnergy(model, self.data, q)
         gradient = pin.computeGeneralizedGravity(model, self.data, q)[free]
@@ -97,6 +99,7 @@ class DeadLoad(PotentialTerm):
         self.moment = _finite_vector(f"moment on '{point.frame}' [N m]", moment)
 
     def evaluate(self, ev):
+        """See :meth:`PotentialTerm.evaluate`."""
         position, jacobian = ev.point(self.point)
         angular = jacobian[3:]
         energy = -float(self.force @ position)
@@ -137,6 +140,7 @@ class Bushing(PotentialTerm):
         return -self.stiffness * (ev.point(self.a)[0] - ev.point(self.b)[0])
 
     def evaluate(self, ev):
+        """See :meth:`PotentialTerm.evaluate`."""
         p_a, j_a = ev.point(self.a)
         p_b, j_b = ev.point(self.b)
         error = p_a - p_b

@@ -10,7 +10,7 @@ import pytest
 from elastica import solve_elastica
 
 from pinprbm.assembly import Assembly, ExoskeletonOptions, robots_dir
-from pinprbm.equilibrium import EquilibriumProblem, SolverOptions, solve_equilibrium
+from pinprbm.equilibrium import EquilibriumProblem, solve_equilibrium
 from pinprbm.errors import InvalidInputError, NotFoundError
 from pinprbm.exo_equilibrium import ExoskeletonSolver
 from pinprbm.human import load_human
