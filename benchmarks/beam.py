@@ -13,6 +13,7 @@ import pinocchio as pin
 
 from pinprbm.beam import BeamProperties
 from pinprbm.cantilever import Cantilever
+from pinprbm.threads import single_blas_thread
 
 BEAM = BeamProperties.from_joint_stiffness(0.8, 0.08, 1.6)  # the study's beam, EI = 7.33 N m^2
 FORCES = np.linspace(10.0, 100.0, 10)  # downward tip loads [N]
@@ -47,4 +48,5 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    with single_blas_thread():
+        main()

@@ -14,6 +14,7 @@ from pinprbm.exo_trial import TrialExoskeleton
 from pinprbm.lift import LiftOptions, run_lift
 from pinprbm.lifting_data import BOX_MASS, BundledTrial
 from pinprbm.subject import build_subject
+from pinprbm.threads import single_blas_thread
 from pinprbm.trial import load_trial
 
 
@@ -67,4 +68,5 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    with single_blas_thread():
+        main()

@@ -14,6 +14,7 @@ import sys
 
 from . import __version__, commands
 from .errors import PinprbmError
+from .threads import single_blas_thread
 
 
 def _command_modules():
@@ -42,7 +43,8 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        return int(args.run(args) or 0)
+        with single_blas_thread():
+            return int(args.run(args) or 0)
     except PinprbmError as error:
         print(f"pinprbm {args.command}: error: {error}", file=sys.stderr)
         return 2

@@ -37,6 +37,7 @@ from .filtering import DEFAULT_CUTOFF, derivatives, filter_configurations
 from .ik import IKOptions, MarkerIK
 from .inverse_dynamics import LUMBAR_FLEXION, ExternalWrench, rnea_frame
 from .subject import Subject, pelvis_frame
+from .threads import single_blas_thread
 from .trial import Trial
 
 PELVIS_MARKERS = ("LASI", "RASI", "LPSI", "RPSI")
@@ -193,7 +194,11 @@ def run_lift(
         InvalidInputError: missing markers or plates, bad options.
 
     """
-    options = options or LiftOptions()
+    with single_blas_thread():
+        return _run_lift(trial, subject, options or LiftOptions(), exoskeleton, progress)
+
+
+def _run_lift(trial, subject, options, exoskeleton, progress) -> LiftResult:
     timings: dict[str, float] = {}
     human = subject.human
     model = human.model

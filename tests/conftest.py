@@ -5,7 +5,15 @@ import pytest
 from pinprbm.lift import LiftOptions, run_lift
 from pinprbm.lifting_data import BOX_MASS, BundledTrial
 from pinprbm.subject import build_subject
+from pinprbm.threads import single_blas_thread
 from pinprbm.trial import load_trial
+
+
+@pytest.fixture(scope="session", autouse=True)
+def one_blas_thread():
+    """Run the whole suite with one BLAS thread, as the command line does."""
+    with single_blas_thread():
+        yield
 
 
 @pytest.fixture(scope="session")

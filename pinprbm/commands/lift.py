@@ -20,6 +20,13 @@ def add_arguments(parser) -> None:
     parser.add_argument("--no-exo", action="store_true", help="without the exoskeleton")
     parser.add_argument("--out", type=Path, default=Path("loads.csv"), help="FILE.csv or FILE.sto")
     parser.add_argument("--plot", type=Path, metavar="FILE.png", help="plot the L5/S1 moment")
+    parser.add_argument(
+        "--view", action="store_true",
+        help="show the trial in Meshcat as it is computed, then replay it at real time",
+    )
+    parser.add_argument("--zmq-url", help="Meshcat server for --view (default: start one)")
+    parser.add_argument("--html", type=Path, metavar="FILE.html",
+                        help="write the trial as a standalone Meshcat recording")
 
 
 def add_input_arguments(parser) -> None:
@@ -45,6 +52,44 @@ def add_input_arguments(parser) -> None:
         metavar="FRAMES",
         help="longest marker gap filled by interpolation (default 10)",
     )
+
+
+def _viewer_failed(error) -> None:
+    print(f"pinprbm lift: viewer: {error}; the results are still written", file=sys.stderr)
+
+
+def _open_viewer(args, scene):
+    """A live viewer of the run's scene, or None (reported) if none can be had."""
+    from ..viewer import SceneViewer, ViewerError
+
+    try:
+        viewer = SceneViewer(scene, zmq_url=args.zmq_url)
+    except ViewerError as error:
+        _viewer_failed(error)
+        return None
+    print(f"pinprbm lift: Meshcat at {viewer.url}", file=sys.stderr)
+    return viewer
+
+
+def _show(args, scene, viewer, frames) -> int:
+    """Replay the trial in the live viewer and/or write the recording; 1 if either failed."""
+    from ..viewer import Recording, ViewerError
+
+    failed = args.view and viewer is None
+    if viewer is not None:
+        try:
+            viewer.replay(frames)
+        except ViewerError as error:
+            _viewer_failed(error)
+            failed = True
+    if args.html is not None:
+        try:
+            written = Recording(scene).extend(frames).write(args.html)
+            print(f"pinprbm lift: wrote {written}", file=sys.stderr)
+        except ViewerError as error:
+            _viewer_failed(error)
+            failed = True
+    return 1 if failed else 0
 
 
 def make_exoskeleton(args, subject):
@@ -125,6 +170,7 @@ def run(args) -> int:
     """Run ``pinprbm lift``; return the exit status."""
     from ..export import FORMATS, write_loads
     from ..lift import run_lift
+    from ..trial_view import StreamingExoskeleton, trial_frames, trial_scene
 
     if args.out.suffix.lower() not in FORMATS:
         raise InvalidInputError(f"--out {args.out} must end in .csv or .sto")
@@ -133,14 +179,21 @@ def run(args) -> int:
     start = time.perf_counter()
     trial, subject, options, bundled = lift_inputs(args)
     box_mass = options.box_mass
+    exo = None if args.no_exo else make_exoskeleton(args, subject)
+    scene = trial_scene(subject, exo) if args.view or args.html else None
+    viewer = _open_viewer(args, scene) if args.view else None
     baseline = run_lift(trial, subject, options, progress=_progress())
     result = baseline
-    if not args.no_exo:
-        exo = make_exoskeleton(args, subject)
-        result = run_lift(trial, subject, options, exoskeleton=exo, progress=_progress())
+    if exo is not None:
+        hook = StreamingExoskeleton(exo, viewer, _viewer_failed) if viewer else exo
+        result = run_lift(trial, subject, options, exoskeleton=hook, progress=_progress())
     write_loads(result, args.out)
     if args.plot is not None:
         _plot(baseline, None if args.no_exo else result, args.plot, bundled)
+    status = 0
+    if scene is not None:
+        frames = trial_frames(trial, subject, options, result, exo)
+        status = _show(args, scene, viewer, frames)
     wall = time.perf_counter() - start
     exo_text = "without the exoskeleton" if args.no_exo else "with the exoskeleton"
     print(f"pinprbm lift: {trial.source}, {trial.n_frames} frames at {trial.rate:g} Hz, {exo_text}")
@@ -159,13 +212,12 @@ def run(args) -> int:
         print("  peak L5/S1 extension moment " + _peak_text(result)
               + f" with the exoskeleton ({100 * change:+.1f} %)")
         print("  exoskeleton: " + _exo_summary(result))
-    print(
-        f"  max pelvis residual {np.max(np.linalg.norm(result.pelvis_residual[:, :3], axis=1)):.1f} N, "
-        f"{np.max(np.linalg.norm(result.pelvis_residual[:, 3:], axis=1)):.1f} N m"
-    )
+    residual = np.linalg.norm(result.pelvis_residual.reshape(-1, 2, 3), axis=2)
+    print(f"  max pelvis residual {np.nanmax(residual[:, 0]):.1f} N, "
+          f"{np.nanmax(residual[:, 1]):.1f} N m")
     stages = ", ".join(f"{k.replace('_', ' ')} {v:.2f} s" for k, v in result.timings.items())
     print(f"  wall time {wall:.2f} s ({stages}); wrote {args.out}")
-    return 0
+    return status
 
 
 def _matplotlib():
