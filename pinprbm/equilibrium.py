@@ -315,17 +315,23 @@ def _active_set_step(hessian, lin, rhs_eq, high_in, lower, upper):
     rows = np.vstack([lin.j_eq, lin.j_in[active]])
     rhs = np.concatenate([rhs_eq, high_in[active]])
     m = rows.shape[0]
-    kkt = np.block([[hessian, rows.T], [rows, np.zeros((m, m))]])
-    try:
-        solution = np.linalg.solve(kkt, np.concatenate([-lin.gradient, rhs]))
-    except np.linalg.LinAlgError:
-        return None
-    step, multipliers = solution[:n], solution[n:]
-    right = np.concatenate([-lin.gradient, rhs])
-    if not np.all(np.isfinite(solution)) or np.linalg.norm(kkt @ solution - right) > 1e-9 * (
-        1.0 + np.linalg.norm(right)
-    ):
-        return None  # singular KKT matrix (dependent constraint rows): leave it to proxsuite
+    if m == 0:  # no active rows: the Newton step of the convex Hessian
+        step, multipliers = np.linalg.solve(hessian, -lin.gradient), np.zeros(0)
+    else:
+        kkt = np.zeros((n + m, n + m))
+        kkt[:n, :n] = hessian
+        kkt[:n, n:] = rows.T
+        kkt[n:, :n] = rows
+        right = np.concatenate([-lin.gradient, rhs])
+        try:
+            solution = np.linalg.solve(kkt, right)
+        except np.linalg.LinAlgError:
+            return None
+        if not np.all(np.isfinite(solution)) or np.linalg.norm(kkt @ solution - right) > 1e-9 * (
+            1.0 + np.linalg.norm(right)
+        ):
+            return None  # singular KKT matrix (dependent constraint rows): leave it to proxsuite
+        step, multipliers = solution[:n], solution[n:]
     z_in = np.zeros(lin.c_in.size)
     z_in[active] = multipliers[lin.c_eq.size:]
     slack = high_in - lin.j_in @ step
