@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import numpy as np
 import pinocchio as pin
-from scipy.signal import butter, filtfilt
 
 from .errors import InvalidInputError
 
@@ -44,6 +43,8 @@ def lowpass(signal: np.ndarray, rate: float, cutoff: float = DEFAULT_CUTOFF) -> 
         )
     if not np.isfinite(signal).all():
         raise InvalidInputError("cannot filter a signal with NaN or infinite samples")
+    from scipy.signal import butter, filtfilt  # here: importing scipy.signal takes ~1 s
+
     b, a = butter(ORDER, cutoff / (0.5 * rate))
     pad = 3 * max(len(a), len(b))
     if signal.shape[0] <= pad:
