@@ -407,86 +407,113 @@ def solve_equilibrium(
             iterate and residual).
     """
     options = options or SolverOptions()
-    model = problem.model
     q = np.array(q0, dtype=float).reshape(-1)
-    if q.size != model.nq or not np.all(np.isfinite(q)):
+    if q.size != problem.model.nq or not np.all(np.isfinite(q)):
         raise InvalidInputError(
-            f"start configuration must have {model.nq} finite values, got size {q.size}"
+            f"start configuration must have {problem.model.nq} finite values, got size {q.size}"
         )
-    n = problem.free_v.size
-    lower, upper = problem.bounds(options)
-    x = np.clip(q[problem.free_q], lower, upper)
-    q = problem.with_free(q, x)
-    y = {c.name: np.zeros(c.size) for c in problem.constraints}
-    if multipliers:
-        y.update({k: np.array(v, dtype=float) for k, v in multipliers.items() if k in y})
-    bound_y = np.zeros(n)
-    trust = options.trust_region
-    penalty = 1.0
-    escapes = 0
-    history = []
-    lin = _linearise(problem, q)
+    state = _Iterate.start(problem, q, options, multipliers)
     for iteration in range(options.max_iterations + 1):
-        stationarity = lin.gradient + bound_y
-        for constraint, rows in _constraint_rows(problem, lin):
-            stationarity += rows.T @ y[constraint.name]
-        residual = float(np.linalg.norm(stationarity))
-        violation = _violation(lin)
-        history.append(residual)
+        residual, violation = state.optimality()
+        state.history.append(residual)
         if residual <= options.tolerance and violation <= options.constraint_tolerance:
-            tol = 1e-10 * max(1.0, float(np.max(np.abs(np.diag(lin.hessian)), initial=1.0)))
-            min_eig, direction = _stability(problem, lin, y, bound_y, x, lower, upper, tol)
-            if min_eig >= -tol or not options.escape_unstable or escapes >= 8:
-                return Equilibrium(
-                    q=q,
-                    iterations=iteration,
-                    residual=residual,
-                    constraint_violation=violation,
-                    multipliers={**{k: v.copy() for k, v in y.items()}, "bounds": bound_y},
-                    min_eigenvalue=min_eig,
-                    stable=min_eig > tol,
-                    energy=lin.energy,
-                    free_joints=problem.free_joints,
-                    escapes=escapes,
-                    history=history,
-                )
-            escapes += 1
-            x, q, lin = _escape(problem, q, x, direction, lower, upper, trust, penalty)
-            continue
-        if iteration == options.max_iterations:
+            tol = 1e-10 * max(1.0, float(np.max(np.abs(np.diag(state.lin.hessian)), initial=1.0)))
+            min_eig, direction = _stability(problem, state.lin, state.y, state.bound_y, state.x,
+                                            state.lower, state.upper, tol)
+            if min_eig >= -tol or not options.escape_unstable or state.escapes >= 8:
+                return state.result(iteration, residual, violation, min_eig, min_eig > tol)
+            state.escape(direction)
+        elif iteration == options.max_iterations or not state.step(options):
             break
-        hessian = _convexify(_lagrangian_hessian(problem, lin, y), lin.j_eq)
-        box = trust * problem.trust_scale
-        qp = _solve_qp(hessian, lin, np.maximum(lower - x, -box), np.minimum(upper - x, box))
+    raise NotConvergedError(
+        "equilibrium solve did not converge", q=state.q, residual=state.history[-1],
+        iterations=iteration,
+    )
+
+
+@dataclass
+class _Iterate:
+    """The SQP's state: iterate, multipliers, trust region and merit penalty."""
+
+    problem: EquilibriumProblem
+    q: np.ndarray
+    x: np.ndarray
+    lin: _Linearisation
+    y: dict[str, np.ndarray]
+    bound_y: np.ndarray
+    lower: np.ndarray
+    upper: np.ndarray
+    trust: float
+    penalty: float = 1.0
+    escapes: int = 0
+    history: list[float] = field(default_factory=list)
+
+    @classmethod
+    def start(cls, problem, q, options, multipliers) -> _Iterate:
+        lower, upper = problem.bounds(options)
+        x = np.clip(q[problem.free_q], lower, upper)
+        q = problem.with_free(q, x)
+        y = {c.name: np.zeros(c.size) for c in problem.constraints}
+        if multipliers:
+            y.update({k: np.array(v, dtype=float) for k, v in multipliers.items() if k in y})
+        return cls(problem, q, x, _linearise(problem, q), y, np.zeros(x.size), lower, upper,
+                   options.trust_region)
+
+    def optimality(self) -> tuple[float, float]:
+        """Norm of the Lagrangian's gradient and the largest constraint violation."""
+        stationarity = self.lin.gradient + self.bound_y
+        for constraint, rows in _constraint_rows(self.problem, self.lin):
+            stationarity += rows.T @ self.y[constraint.name]
+        return float(np.linalg.norm(stationarity)), _violation(self.lin)
+
+    def step(self, options: SolverOptions) -> bool:
+        """One SQP step (or a smaller trust region); False once the region has collapsed."""
+        problem, lin, x = self.problem, self.lin, self.x
+        hessian = _convexify(_lagrangian_hessian(problem, lin, self.y), lin.j_eq)
+        box = self.trust * problem.trust_scale
+        qp = _solve_qp(hessian, lin, np.maximum(self.lower - x, -box),
+                       np.minimum(self.upper - x, box))
         if qp is None:
-            trust *= 0.25
-            if trust < 1e-10:
-                break
-            continue
+            self.trust *= 0.25
+            return self.trust >= 1e-10
         step, y_eq, z_in, z_box = qp
         target = _split(problem, y_eq, z_in)
-        penalty = max(penalty, 2.0 * max(
-            [float(np.max(np.abs(v), initial=0.0)) for v in target.values()] or [0.0]
-        ))
-        alpha, q_new, lin_new = _line_search(problem, q, x, step, lin, hessian, penalty)
+        largest = max([float(np.max(np.abs(v), initial=0.0)) for v in target.values()] or [0.0])
+        self.penalty = max(self.penalty, 2.0 * largest)
+        alpha, q_new, lin_new = _line_search(problem, self.q, x, step, lin, hessian, self.penalty)
         if lin_new is None:
-            trust = max(0.25 * trust, 1e-12)
-            if trust < 1e-10:
-                break
-            continue
-        for name in y:
-            y[name] = y[name] + alpha * (target[name] - y[name])
-        bound_y = bound_y + alpha * (z_box - bound_y)
-        at_box = np.any(np.abs(step) >= 0.999 * box)
-        if alpha == 1.0 and at_box:
-            trust = min(2.0 * trust, options.max_trust_region)
+            self.trust *= 0.25
+            return self.trust >= 1e-10
+        for name in self.y:
+            self.y[name] = self.y[name] + alpha * (target[name] - self.y[name])
+        self.bound_y = self.bound_y + alpha * (z_box - self.bound_y)
+        if alpha == 1.0 and np.any(np.abs(step) >= 0.999 * box):
+            self.trust = min(2.0 * self.trust, options.max_trust_region)
         elif alpha < 0.5:
-            trust = max(0.5 * trust, 1e-3)
-        x = q_new[problem.free_q]
-        q, lin = q_new, lin_new
-    raise NotConvergedError(
-        "equilibrium solve did not converge", q=q, residual=history[-1], iterations=iteration
-    )
+            self.trust = max(0.5 * self.trust, 1e-3)
+        self.q, self.lin, self.x = q_new, lin_new, q_new[problem.free_q]
+        return True
+
+    def escape(self, direction: np.ndarray) -> None:
+        """Step off an unstable stationary point along `direction`."""
+        self.escapes += 1
+        self.x, self.q, self.lin = _escape(self.problem, self.q, self.x, direction, self.lower,
+                                           self.upper, self.trust, self.penalty)
+
+    def result(self, iteration, residual, violation, min_eig, stable) -> Equilibrium:
+        return Equilibrium(
+            q=self.q,
+            iterations=iteration,
+            residual=residual,
+            constraint_violation=violation,
+            multipliers={**{k: v.copy() for k, v in self.y.items()}, "bounds": self.bound_y},
+            min_eigenvalue=min_eig,
+            stable=stable,
+            energy=self.lin.energy,
+            free_joints=self.problem.free_joints,
+            escapes=self.escapes,
+            history=self.history,
+        )
 
 
 def _constraint_rows(problem, lin):
