@@ -291,7 +291,7 @@ def _read_attachments(path: Path) -> dict:
     except FileNotFoundError:
         raise InvalidInputError(f"exoskeleton data file not found: {path}") from None
     except json.JSONDecodeError as error:
-        raise InvalidInputError(f"exoskeleton data file {path} is not valid JSON: {error}") from None
+        raise InvalidInputError(f"exoskeleton data file {path} is not JSON: {error}") from None
     needed = ("human_parent_frame", "spring_joints", "lower_springs", "upper_springs",
               "foot_attachments", "gloves", "strings")
     missing = [key for key in needed if key not in data]

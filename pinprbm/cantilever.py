@@ -14,7 +14,7 @@ import pinocchio as pin
 from .beam import BeamProperties, cantilever
 from .equilibrium import Equilibrium, EquilibriumProblem, SolverOptions, solve_equilibrium
 from .errors import InvalidInputError
-from .kinematics import Point
+from .kinematics import Point, planar_angle
 from .potential import DeadLoad
 
 
@@ -94,7 +94,7 @@ class Cantilever:
         )
         return CantileverResult(
             tip=tip.translation[:2].copy(),
-            tip_angle=float(np.arctan2(tip.rotation[1, 0], tip.rotation[0, 0])),
+            tip_angle=planar_angle(tip.rotation),
             joint_angles=equilibrium.q.copy(),
             nodes=nodes,
             equilibrium=equilibrium,
@@ -103,14 +103,15 @@ class Cantilever:
 
 def _set_load(load: DeadLoad, force, moment: float) -> None:
     """Set a tip load's force (fx, fy) [N] and moment about z [N m], checking both."""
-    force = _planar("tip force [N]", force)
+    force = planar_vector("tip force [N]", force)
     if not np.isfinite(moment):
         raise InvalidInputError(f"tip moment must be finite [N m], got {moment}")
     load.force[:] = [force[0], force[1], 0.0]
     load.moment[:] = [0.0, 0.0, float(moment)]
 
 
-def _planar(name: str, value) -> np.ndarray:
+def planar_vector(name: str, value) -> np.ndarray:
+    """Return `value` as a finite (x, y) vector, or raise naming it."""
     vector = np.array(value, dtype=float).reshape(-1)
     if vector.size != 2 or not np.all(np.isfinite(vector)):
         raise InvalidInputError(f"{name} must be two finite numbers (x, y), got {value!r}")

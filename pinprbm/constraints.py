@@ -17,7 +17,8 @@ from abc import ABC, abstractmethod
 import numpy as np
 
 from .errors import InvalidInputError
-from .kinematics import Evaluation, Point, load_hessian
+from .kinematics import Evaluation, Point, load_hessian, pair_load_hessian
+from .springs import one_dof_index
 
 AXES = {"x": 0, "y": 1, "z": 2}
 
@@ -100,7 +101,7 @@ class PointsTogether(Constraint):
     def hessian(self, ev, multiplier):
         """See :meth:`Constraint.hessian`."""
         force = self.select.T @ multiplier
-        return load_hessian(ev.point(self.a)[1], -force) + load_hessian(ev.point(self.b)[1], force)
+        return pair_load_hessian(ev.point(self.a)[1], ev.point(self.b)[1], -force)
 
     def force(self, multiplier: np.ndarray) -> np.ndarray:
         """Force [N] that point a receives (point b receives the opposite), world axes."""
@@ -185,8 +186,7 @@ class StringConstraint(Constraint):
         pull = tension * direction
         return (
             tension / length * (relative.T @ transverse)
-            + load_hessian(j_a, -pull)
-            + load_hessian(j_b, pull)
+            + pair_load_hessian(j_a, j_b, -pull)
         )
 
     def force_on_a(self, ev: Evaluation, tension: float) -> np.ndarray:
@@ -217,20 +217,26 @@ class LinearConstraint(Constraint):
         self.equality = equality
         self.size = self.rhs.size
         self.name = name
-        self._columns = None
-
-    def bind(self, free_joints: list[str]) -> None:
-        """Map the constraint's joints to columns of the free joints."""
-        missing = [joint for joint in self.joints if joint not in free_joints]
-        if missing:
-            raise InvalidInputError(
-                f"linear constraint '{self.name}' names joints that are not free: "
-                + ", ".join(missing)
-            )
-        self._columns = [free_joints.index(joint) for joint in self.joints]
 
     def evaluate(self, ev):
         """See :meth:`Constraint.evaluate`."""
         jacobian = np.zeros((self.size, ev.free_v.size))
-        jacobian[:, self._columns] = self.matrix
+        jacobian[:, self.columns(ev.model, ev.free_v)] = self.matrix
         return jacobian @ ev.q[ev.free_q] - self.rhs, jacobian
+
+    def columns(self, model, free_v: np.ndarray) -> np.ndarray:
+        """Columns of the constraint's joints among the free joints (velocity indices).
+
+        Raises:
+            InvalidInputError: A joint of the constraint is not free.
+        """
+        indices = np.array([one_dof_index(model, joint)[1] for joint in self.joints], dtype=int)
+        columns = np.searchsorted(free_v, indices)
+        held = [joint for joint, column, index in zip(self.joints, columns, indices, strict=True)
+                if column >= free_v.size or free_v[column] != index]
+        if held:
+            raise InvalidInputError(
+                f"linear constraint '{self.name}' names joints that are not free: "
+                + ", ".join(held)
+            )
+        return columns

@@ -141,7 +141,7 @@ class EquilibriumProblem:
             raise InvalidInputError(f"constraint names must be unique, got {names}")
         for constraint in self.constraints:
             if isinstance(constraint, LinearConstraint):
-                constraint.bind(list(self.free_joints))
+                constraint.columns(model, self.free_v)  # its joints must be free
         revolute = [
             model.joints[model.getJointId(name)].shortname().startswith("JointModelR")
             for name in self.free_joints
@@ -342,27 +342,46 @@ def _active_set_step(hessian, lin, rhs_eq, high_in, lower, upper):
     return step, multipliers[: lin.c_eq.size], z_in, np.zeros(n)
 
 
-def _convexify(hessian: np.ndarray, j_eq: np.ndarray) -> np.ndarray:
+def _convexify(
+    hessian: np.ndarray, j_eq: np.ndarray, escalate: bool = True
+) -> tuple[np.ndarray, float]:
     """Make the QP Hessian positive definite without changing it on the null space of J_E.
 
-    Adding r J_E^T J_E leaves the QP's solution unchanged (J_E dx is fixed), and makes H
-    positive definite when its restriction to the null space is; a multiple of the identity is
-    added only when that restriction itself is not positive definite.
+    Adding r J_E^T J_E leaves the QP's step unchanged (J_E dx is fixed) and shifts its
+    equality multipliers by -r J_E dx (the caller adds that back); it makes H positive
+    definite for a large enough r when H's restriction to the null space is (a held,
+    compressed beam: negative curvature only across the constraints), so r grows tenfold
+    until it does (up to 100 times, and only with `escalate`: proxsuite, which must solve the
+    steps with inequalities, loses accuracy on the worse-conditioned matrices). A multiple of
+    the identity, which does change the step, is added only when that is not enough.
+
+    Returns:
+        The convex Hessian and r.
     """
     n = hessian.shape[0]
     scale = max(1.0, float(np.max(np.abs(np.diag(hessian)), initial=1.0)))
-    convex = hessian.copy()
+    floor = 1e-12 * scale * np.eye(n)
+    convex, weight = hessian, 0.0
     if j_eq.shape[0]:
         gram = j_eq.T @ j_eq
-        convex += scale / max(1e-12, float(np.max(np.diag(gram)))) * gram
+        unit = scale / max(1e-12, float(np.max(np.diag(gram))))
+        for factor in (1.0, 1e1, 1e2) if escalate else (1.0,):
+            weight = factor * unit
+            convex = hessian + weight * gram
+            if _positive_definite(convex + floor):
+                return convex + floor, weight
     shift = 0.0
-    for _ in range(60):
-        try:
-            np.linalg.cholesky(convex + shift * np.eye(n))
-            break
-        except np.linalg.LinAlgError:
-            shift = max(2.0 * shift, 1e-6 * scale)
-    return convex + (shift + 1e-12 * scale) * np.eye(n)
+    while not _positive_definite(convex + shift * np.eye(n) + floor):
+        shift = max(2.0 * shift, 1e-6 * scale)
+    return convex + shift * np.eye(n) + floor, weight
+
+
+def _positive_definite(matrix: np.ndarray) -> bool:
+    try:
+        np.linalg.cholesky(matrix)
+    except np.linalg.LinAlgError:
+        return False
+    return True
 
 
 def _stability(problem, lin, multipliers, bound_multipliers, x, lower, upper, tol):
@@ -414,20 +433,31 @@ def solve_equilibrium(
         )
     state = _Iterate.start(problem, q, options, multipliers)
     for iteration in range(options.max_iterations + 1):
-        residual, violation = state.optimality()
+        residual, violation, dual = state.optimality()
         state.history.append(residual)
-        if residual <= options.tolerance and violation <= options.constraint_tolerance:
-            tol = 1e-10 * max(1.0, float(np.max(np.abs(np.diag(state.lin.hessian)), initial=1.0)))
+        state.violations.append(violation)
+        tol = 1e-10 * max(1.0, float(np.max(np.abs(np.diag(state.lin.hessian)), initial=1.0)))
+        stationary = residual <= options.tolerance and dual <= options.tolerance
+        if stationary and violation <= options.constraint_tolerance:
             min_eig, direction = _stability(problem, state.lin, state.y, state.bound_y, state.x,
                                             state.lower, state.upper, tol)
             if min_eig >= -tol or not options.escape_unstable or state.escapes >= 8:
                 return state.result(iteration, residual, violation, min_eig, min_eig > tol)
             state.escape(direction)
+        elif stationary and (_violation_is_stationary(state.lin) or state.stalled()):
+            # At (or creeping near) a stationary point of the constraints' violation itself (a
+            # straight beam whose tip is held short of its length, along its axis): steps of
+            # the linearisation do not reduce it. Step along the violation's negative
+            # curvature, or give up.
+            direction = _infeasibility_direction(problem, state.lin, tol)
+            if direction is None or state.escapes >= 8 or iteration == options.max_iterations:
+                break
+            state.escape(direction)
         elif iteration == options.max_iterations or not state.step(options):
             break
     raise NotConvergedError(
         "equilibrium solve did not converge", q=state.q, residual=state.history[-1],
-        iterations=iteration,
+        iterations=iteration, violation=_violation(state.lin),
     )
 
 
@@ -447,6 +477,7 @@ class _Iterate:
     penalty: float = 1.0
     escapes: int = 0
     history: list[float] = field(default_factory=list)
+    violations: list[float] = field(default_factory=list)
 
     @classmethod
     def start(cls, problem, q, options, multipliers) -> _Iterate:
@@ -456,20 +487,43 @@ class _Iterate:
         y = {c.name: np.zeros(c.size) for c in problem.constraints}
         if multipliers:
             y.update({k: np.array(v, dtype=float) for k, v in multipliers.items() if k in y})
+        for constraint in problem.constraints:
+            if not constraint.equality:  # a string pulls, never pushes: y >= 0
+                y[constraint.name] = np.maximum(y[constraint.name], 0.0)
         return cls(problem, q, x, _linearise(problem, q), y, np.zeros(x.size), lower, upper,
                    options.trust_region)
 
-    def optimality(self) -> tuple[float, float]:
-        """Norm of the Lagrangian's gradient and the largest constraint violation."""
+    def optimality(self) -> tuple[float, float, float]:
+        """Stationarity, primal and dual infeasibility of the iterate.
+
+        Returns:
+            The norm of the Lagrangian's gradient [N m]; the largest constraint violation
+            [m or rad]; and the largest breach of the inequality multipliers' conditions
+            (y >= 0 [N], and y c = 0 where a string is slack [J]).
+        """
         stationarity = self.lin.gradient + self.bound_y
+        dual = 0.0
+        i_in = 0
         for constraint, rows in _constraint_rows(self.problem, self.lin):
-            stationarity += rows.T @ self.y[constraint.name]
-        return float(np.linalg.norm(stationarity)), _violation(self.lin)
+            y = self.y[constraint.name]
+            stationarity += rows.T @ y
+            if not constraint.equality:
+                c = self.lin.c_in[i_in : i_in + constraint.size]
+                i_in += constraint.size
+                dual = max(dual, float(np.max(-y, initial=0.0)),
+                           float(np.max(np.abs(y * c), initial=0.0)))
+        return float(np.linalg.norm(stationarity)), _violation(self.lin), dual
+
+    def stalled(self, window: int = 5) -> bool:
+        """Whether the constraint violation fell by less than 1 % over the last steps."""
+        recent = self.violations[-window - 1 :]
+        return len(recent) > window and recent[-1] >= 0.99 * recent[0]
 
     def step(self, options: SolverOptions) -> bool:
         """One SQP step (or a smaller trust region); False once the region has collapsed."""
         problem, lin, x = self.problem, self.lin, self.x
-        hessian = _convexify(_lagrangian_hessian(problem, lin, self.y), lin.j_eq)
+        hessian, weight = _convexify(_lagrangian_hessian(problem, lin, self.y), lin.j_eq,
+                                     escalate=lin.c_in.size == 0)
         box = self.trust * problem.trust_scale
         qp = _solve_qp(hessian, lin, np.maximum(self.lower - x, -box),
                        np.minimum(self.upper - x, box))
@@ -477,6 +531,7 @@ class _Iterate:
             self.trust *= 0.25
             return self.trust >= 1e-10
         step, y_eq, z_in, z_box = qp
+        y_eq = y_eq + weight * (lin.j_eq @ step)  # undo the shift of r J^T J (see _convexify)
         target = _split(problem, y_eq, z_in)
         largest = max([float(np.max(np.abs(v), initial=0.0)) for v in target.values()] or [0.0])
         self.penalty = max(self.penalty, 2.0 * largest)
@@ -514,6 +569,47 @@ class _Iterate:
             escapes=self.escapes,
             history=self.history,
         )
+
+
+def _violation_is_stationary(lin: _Linearisation) -> bool:
+    """Whether the gradient J^T c of 1/2 |c|^2 (violated rows) vanishes while c does not."""
+    violated = lin.c_in > 0.0
+    values = np.concatenate([lin.c_eq, lin.c_in[violated]])
+    rows = np.vstack([lin.j_eq, lin.j_in[violated]])
+    size = np.linalg.norm(values)
+    if size == 0.0:
+        return False
+    scale = max(1e-12, float(np.linalg.norm(rows)))
+    return float(np.linalg.norm(rows.T @ values)) <= 1e-9 * size * scale
+
+
+def _infeasibility_direction(problem, lin, tol: float) -> np.ndarray | None:
+    """Direction of negative curvature of 1/2 |c|^2 (violated rows), or None if there is none.
+
+    Its Hessian is J^T J + sum_k c_k grad^2 c_k: each constraint's multiplier-weighted Hessian
+    with the constraint's own value as the multiplier.
+    """
+    n = lin.gradient.size
+    hessian = lin.j_eq.T @ lin.j_eq
+    values = {}
+    i_eq = i_in = 0
+    for constraint in problem.constraints:
+        if constraint.equality:
+            values[constraint.name] = lin.c_eq[i_eq : i_eq + constraint.size]
+            i_eq += constraint.size
+        else:
+            value = np.maximum(lin.c_in[i_in : i_in + constraint.size], 0.0)
+            rows = lin.j_in[i_in : i_in + constraint.size]
+            hessian = hessian + rows.T @ (rows * (value > 0.0)[:, None])
+            values[constraint.name] = value
+            i_in += constraint.size
+    for constraint in problem.constraints:
+        if np.any(values[constraint.name]):
+            hessian = hessian + constraint.hessian(lin.ev, values[constraint.name])
+    eigenvalues, vectors = np.linalg.eigh(0.5 * (hessian + hessian.T))
+    if eigenvalues[0] >= -tol * 1e-6 or n == 0:
+        return None
+    return vectors[:, 0]
 
 
 def _constraint_rows(problem, lin):

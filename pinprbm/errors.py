@@ -35,12 +35,26 @@ class NotConvergedError(PinprbmError):
         q: Last iterate (configuration vector).
         residual: Last residual (norm of the reduced gradient or of the error).
         iterations: Number of iterations made.
+        violation: Largest constraint violation of the last iterate [m or rad] (NaN if the
+            solve had no constraints to meet).
     """
 
-    def __init__(self, message: str, q=None, residual: float = float("nan"), iterations: int = 0):
+    def __init__(
+        self,
+        message: str,
+        q=None,
+        residual: float = float("nan"),
+        iterations: int = 0,
+        violation: float = float("nan"),
+    ):
         self.q = q
         self.residual = residual
         self.iterations = iterations
-        super().__init__(
-            f"{message} (after {iterations} iterations, residual {residual:.3g})"
-        )
+        self.violation = violation
+        detail = f"after {iterations} iterations, residual {residual:.3g}"
+        if violation == violation and violation > 1e-8:  # not NaN, and not met
+            detail += (
+                f", constraint violation {violation:.3g}: the constraints could not be met "
+                "from this start (a target out of reach, or one needing a better start q0)"
+            )
+        super().__init__(f"{message} ({detail})")

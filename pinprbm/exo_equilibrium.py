@@ -23,7 +23,7 @@ import pinocchio as pin
 from .assembly import SIDES, Assembly
 from .constraints import PointOnTarget, PointsTogether, StringConstraint
 from .equilibrium import Equilibrium, EquilibriumProblem, SolverOptions, solve_equilibrium
-from .kinematics import Point
+from .kinematics import Point, planar_angle
 from .potential import Bushing
 
 CONTINUATION_STEPS = 6
@@ -133,14 +133,16 @@ class ExoskeletonSolver:
             tip = Point(assembly.beams[f"exo_{side}_lower"].tip_frame)
             start = data.oMf[assembly.model.getFrameId(tip.frame)].translation.copy()
             goal = data.oMf[assembly.model.getFrameId(f"exo_{side}_foot_attachment")].translation
-            feet.append((tip, start, goal.copy()))
+            feet.append((f"{side}_foot", tip, start, goal.copy()))
         strings = [c for c in assembly.constraints if isinstance(c, StringConstraint)]
         multipliers = None
         for step in range(1, CONTINUATION_STEPS + 1):
             t = step / CONTINUATION_STEPS
+            # Named as the hard foot constraints, whose multipliers they are (same sign: the
+            # force on the tip is -y for both), so the last ones warm-start the final solve.
             holds = [
-                PointOnTarget(tip, (1 - t) * start + t * goal, name=f"hold_{i}")
-                for i, (tip, start, goal) in enumerate(feet)
+                PointOnTarget(tip, (1 - t) * start + t * goal, name=name)
+                for name, tip, start, goal in feet
             ]
             problem = EquilibriumProblem(
                 assembly.model, assembly.free_joints, assembly.springs,
@@ -148,7 +150,7 @@ class ExoskeletonSolver:
             )
             result = solve_equilibrium(problem, q, self.options, multipliers)
             q, multipliers = result.q, result.multipliers
-        return q, None
+        return q, multipliers
 
     def _result(self, equilibrium: Equilibrium) -> ExoEquilibrium:
         assembly = self.assembly
@@ -197,12 +199,10 @@ class ExoskeletonSolver:
         jacobian = pin.getJointJacobian(model, data, last, pin.LOCAL_WORLD_ALIGNED)
         columns = [model.joints[model.getJointId(name)].idx_v for name in joints]
         axes = jacobian[:, columns]
-        springs = {spring.joint: spring for spring in assembly.springs}
-        torques = np.array([
-            springs[name].stiffness * (q[model.joints[model.getJointId(name)].idx_q]
-                                       - springs[name].rest)
-            for name in joints
-        ])
+        spring_term = self.problem.springs
+        by_joint = dict(zip([s.joint for s in spring_term.springs], spring_term.torques(q),
+                            strict=True))
+        torques = np.array([by_joint[name] for name in joints])
         wrench = np.linalg.solve(axes.T, torques)  # force, moment about the joint's origin
         origin = data.oMi[last].translation
         point = data.oMf[model.getFrameId(assembly.interfaces[0].point.frame)].translation
@@ -218,7 +218,7 @@ class ExoskeletonSolver:
             local = clamp.actInv(tip.translation)
             deflections[name] = local - np.array([prbm.beam.length, 0.0, 0.0])
             relative = clamp.rotation.T @ tip.rotation
-            angles[name] = float(np.arctan2(relative[1, 0], relative[0, 0]))
+            angles[name] = planar_angle(relative)
             if name.endswith("_lower"):
                 bows[name] = _rearward_bow(
                     [data.oMf[model.getFrameId(f)].translation for f in prbm.node_frames]

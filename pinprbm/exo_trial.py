@@ -67,7 +67,9 @@ class TrialExoskeleton:
         """Solve the exoskeleton on `q_human`; return its wrenches on the human and columns."""
         previous = self.results[-1] if self.results else None
         before = self.results[-2] if len(self.results) > 1 else None
-        starts = [(previous, before), (previous, None), (None, None)] if previous else [(None, None)]
+        starts = [(previous, before), (previous, None), (None, None)]
+        if previous is None:
+            starts = [(None, None)]
         result = None
         for start, earlier in starts:
             try:
@@ -89,7 +91,7 @@ class TrialExoskeleton:
             point = data.oMf[model.getFrameId(interface.point.frame)].translation.copy()
             if result is not None:
                 wrenches.append(ExternalWrench(interface.human_frame, wrench, point))
-            for axis, value in zip(AXES, wrench):
+            for axis, value in zip(AXES, wrench, strict=True):
                 columns[f"exo_{interface.name}_{axis}"] = float(value)
         for frame, mass, centre in self._hardware:
             placement = data.oMf[model.getFrameId(frame)]

@@ -33,11 +33,11 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from .cantilever import Cantilever, _planar
+from .cantilever import Cantilever, planar_vector
 from .constraints import FrameAngle, PointOnTarget
 from .equilibrium import Equilibrium, SolverOptions, solve_equilibrium
-from .errors import InvalidInputError
-from .kinematics import Point
+from .errors import InvalidInputError, NotConvergedError
+from .kinematics import Point, planar_angle
 from .potential import Bushing
 
 HOLD = "tip_position"
@@ -105,7 +105,7 @@ def check_reach(cantilever: Cantilever, target) -> np.ndarray:
         InvalidInputError: The target is not two finite numbers, or |target| >= L.
 
     """
-    target = _planar("tip target [m]", target)
+    target = planar_vector("tip target [m]", target)
     length = cantilever.beam.length
     distance = float(np.linalg.norm(target))
     if distance >= length:
@@ -160,12 +160,31 @@ def solve_tip_load(
     guess = {HOLD: -pull.force_on_a(pulling.evaluation(pulled.q))[:2]}
     constraints = _hold(cantilever, target, angle)
     problem = cantilever.problem(constraints=constraints)
-    equilibrium = solve_equilibrium(problem, pulled.q, options, guess)
+    try:
+        equilibrium = solve_equilibrium(problem, pulled.q, options, guess)
+    except NotConvergedError:
+        # A target near the straight beam's axis: the pulled beam stays (nearly) straight,
+        # where the tip cannot be drawn back by any first-order step. Start from a circular
+        # arc whose chord has the target's length instead.
+        equilibrium = solve_equilibrium(problem, _arc_start(cantilever, target), options)
     force = constraints[0].force(equilibrium.multipliers[HOLD])[:2]
     moment = None
     if angle is not None:
         moment = float(constraints[1].moment(equilibrium.multipliers[ANGLE])[2])
     return tip_load_at(cantilever, equilibrium, force, moment, target)
+
+
+def _arc_start(cantilever: Cantilever, target: np.ndarray) -> np.ndarray:
+    """Joint angles of a circular arc bending toward the target, chord = |target| [rad]."""
+    ratio = float(np.linalg.norm(target)) / cantilever.beam.length  # sinc of half the arc
+    low, high = 1e-9, 2.0 * math.pi
+    for _ in range(60):  # bisection on 2 sin(phi/2) / phi = ratio, phi in (0, 2 pi)
+        phi = 0.5 * (low + high)
+        low, high = (phi, high) if 2.0 * math.sin(0.5 * phi) / phi > ratio else (low, phi)
+    side = 1.0 if target[1] >= 0.0 else -1.0
+    q = pin.neutral(cantilever.model)
+    q[:] = side * phi / q.size
+    return q
 
 
 def tip_load_at(
@@ -234,7 +253,7 @@ def tip_stiffness(
     """
     pin.framesForwardKinematics(cantilever.model, cantilever.data, q)
     tip = cantilever.data.oMf[cantilever.model.getFrameId(cantilever.prbm.tip_frame)]
-    angle = None if moment is None else float(np.arctan2(tip.rotation[1, 0], tip.rotation[0, 0]))
+    angle = None if moment is None else planar_angle(tip.rotation)
     constraints = _hold(cantilever, tip.translation[:2], angle)
     problem = cantilever.problem(constraints=constraints)
     ev = problem.evaluation(q)

@@ -1,13 +1,14 @@
 """Point kinematics and the second derivatives that give load (geometric) stiffness.
 
 For one-DoF joints (revolute or prismatic), with world-axis columns of a frame's Jacobian
-``A`` (point velocity) and ``W`` (angular velocity), the column of joint b changes with an
-upstream joint a (a at or before b on the path from the root) as
+``A`` (point velocity) and ``W`` (angular velocity), the second derivatives of the point's
+position p and orientation, for a joint a upstream of or equal to joint b (a at or before b on
+the path from the root), are
 
-    d A_b / d q_a = w_a x A_b,        d W_b / d q_a = w_a x W_b,
+    d^2 p / dq_a dq_b = w_a x A_b,        d W_b / d q_a = w_a x W_b,
 
-and does not change with a joint downstream of b. A dead force f and moment m at the frame
-do the work f . p + m . theta, so their potential -f . p has the Hessian
+and the Hessian is symmetric, so these upstream pairs give all of it. A dead force f and
+moment m at the frame do the work f . p + m . theta, so their potential -f . p has the Hessian
 
     H_ab = H_ba = -w_a . (A_b x f)   (a upstream of or equal to b),
 
@@ -56,6 +57,20 @@ def load_hessian(jacobian: np.ndarray, force: np.ndarray, moment: np.ndarray | N
         coupling += angular.T @ (pin.skew(moment) @ angular)
     upper = np.triu(coupling)
     return upper + upper.T - np.diag(np.diag(coupling))
+
+
+def pair_load_hessian(jacobian_a: np.ndarray, jacobian_b: np.ndarray, force_on_a: np.ndarray):
+    """Hessian of equal and opposite dead forces on two points, over the Jacobians' columns.
+
+    `force_on_a` acts on point a and its opposite on point b (a bushing, a loop closure, a
+    string).
+    """
+    return load_hessian(jacobian_a, force_on_a) + load_hessian(jacobian_b, -force_on_a)
+
+
+def planar_angle(rotation: np.ndarray) -> float:
+    """Angle [rad] of a rotation about z from its matrix (the x axis's heading in x-y)."""
+    return float(np.arctan2(rotation[1, 0], rotation[0, 0]))
 
 
 class Point:

@@ -15,7 +15,7 @@ import numpy as np
 import pinocchio as pin
 
 from .errors import InvalidInputError
-from .kinematics import Evaluation, Point, load_hessian
+from .kinematics import Evaluation, Point, load_hessian, pair_load_hessian
 from .springs import SpringJoint, one_dof_index
 
 
@@ -147,6 +147,6 @@ class Bushing(PotentialTerm):
         pull = self.stiffness * error
         relative = j_a[:3] - j_b[:3]
         hessian = relative.T @ (self.stiffness[:, None] * relative)
-        hessian += load_hessian(j_a, -pull) + load_hessian(j_b, pull)
+        hessian += pair_load_hessian(j_a, j_b, -pull)
         return 0.5 * float(error @ pull), relative.T @ pull, hessian
 

@@ -14,11 +14,15 @@ STEP = 1e-6
 
 
 def spatial_model():
-    """Two spatial beams with mass under gravity, the second clamped to a tilted frame."""
+    """Two spatial beams with mass under gravity on a slider, the second on a tilted frame."""
     model = pin.Model()
     model.gravity = pin.Motion(np.array([0.0, 0.0, -9.81, 0.0, 0.0, 0.0]))
+    slider = model.addJoint(0, pin.JointModelPrismaticUnaligned(np.array([0.6, 0.0, 0.8])),
+                            pin.SE3.Identity(), "slider")
+    model.appendBodyToJoint(slider, pin.Inertia.FromSphere(0.5, 0.05), pin.SE3.Identity())
+    model.addJointFrame(slider)
     beam = BeamProperties.from_modulus(0.8, 57e9, 0.024, 0.004, density=1900.0)
-    first = add_prbm(model, beam, 6, name="a", spatial=True)
+    first = add_prbm(model, beam, 6, parent_frame="slider", name="a", spatial=True)
     tilt = pin.SE3(pin.utils.rpyToMatrix(0.3, -0.4, 0.5), np.array([0.1, 0.2, -0.3]))
     second = add_prbm(model, beam, 5, parent_frame="a_node3", placement=tilt, name="b",
                       spatial=True, layout="end")
@@ -63,7 +67,7 @@ def test_energy_gradient_and_hessian_match_finite_differences(setup):
     """Springs, gravity, dead loads and bushings: gradient and Hessian agree with FD to 1e-6."""
     model, first, second, q = setup
     problem = EquilibriumProblem(
-        model, first.joints + second.joints, first.springs + second.springs,
+        model, ("slider", *first.joints, *second.joints), first.springs + second.springs,
         terms=energy_terms(first, second),
     )
 
@@ -83,7 +87,7 @@ def test_energy_gradient_and_hessian_match_finite_differences(setup):
 def test_gravity_hessian_has_load_stiffness(setup):
     """Gravity alone gives a non-zero geometric Hessian that matches finite differences."""
     model, first, second, q = setup
-    problem = EquilibriumProblem(model, first.joints + second.joints)
+    problem = EquilibriumProblem(model, ("slider", *first.joints, *second.joints))
 
     def gradient(x):
         return problem.potential(problem.evaluation(problem.with_free(q, x)))[1]
@@ -104,7 +108,8 @@ def test_constraint_jacobian_and_curvature_match_finite_differences(setup, kind)
         "together": PointsTogether(a, b),
         "string": StringConstraint(a, b, 0.2),
     }[kind]
-    problem = EquilibriumProblem(model, first.joints + second.joints, constraints=[constraint])
+    problem = EquilibriumProblem(model, ("slider", *first.joints, *second.joints),
+                                 constraints=[constraint])
     multiplier = np.linspace(1.0, 2.0, constraint.size) * 13.0
 
     def value(x):

@@ -136,3 +136,24 @@ def test_bad_inputs_name_the_problem():
                                constraints=[PointOnTarget(Point("hand"), [0, 0, 0])]),
             pin.neutral(beam.model),
         )
+
+
+def test_tip_held_short_along_the_axis_buckles_at_the_euler_load():
+    """A straight beam's tip held 1 % short along its axis buckles; force ~ 20.19 EI / L^2."""
+    beam = Cantilever(BEAM, 20)
+    hold = PointOnTarget(beam.tip, [0.99 * BEAM.length, 0.0, 0.0], axes="xy", name="hold")
+    result = solve_equilibrium(beam.problem(constraints=[hold]), pin.neutral(beam.model))
+    assert result.constraint_violation < 1e-9
+    assert result.stable and result.escapes >= 1  # it had to leave the straight saddle
+    force = hold.force(result.multipliers["hold"])
+    euler = 4.4934**2 * BEAM.ei / BEAM.length**2  # clamped-pinned column
+    assert -force[0] == pytest.approx(euler, rel=0.03)
+
+
+def test_string_multiplier_from_a_pushing_guess_ends_non_negative():
+    """A negative (pushing) warm-start guess for a string still ends with tension >= 0."""
+    beam = Cantilever(BEAM, 10)
+    string = StringConstraint(beam.tip, Point("universe", [0.0, 0.5, 0.0]), 0.7, name="string")
+    problem = beam.problem([0.0, -30.0], constraints=[string])
+    result = solve_equilibrium(problem, pin.neutral(beam.model), multipliers={"string": [-50.0]})
+    assert result.multipliers["string"][0] > 1.0

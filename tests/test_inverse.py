@@ -10,7 +10,7 @@ from elastica import solve_elastica
 from pinprbm.beam import BeamProperties, add_prbm
 from pinprbm.cantilever import Cantilever
 from pinprbm.constraints import PointsTogether
-from pinprbm.equilibrium import EquilibriumProblem, solve_equilibrium
+from pinprbm.equilibrium import EquilibriumProblem, SolverOptions, solve_equilibrium
 from pinprbm.errors import InvalidInputError
 from pinprbm.inverse import solve_tip_load
 from pinprbm.kinematics import Point
@@ -167,3 +167,20 @@ def test_target_beyond_reach_is_refused():
         solve_tip_load(beam, [0.8, 0.0])
     with pytest.raises(InvalidInputError, match="two finite numbers"):
         solve_tip_load(beam, [0.5, math.nan])
+
+
+@pytest.mark.parametrize("target", [(0.79, 0.0), (0.79, 0.001), (0.78, 0.002)])
+def test_targets_near_the_straight_axis_are_reached(target):
+    """Targets just short of the straight tip (a buckled observation) give the held force."""
+    beam = Cantilever(BEAM, 10)
+    load = solve_tip_load(beam, target)
+    assert load.tip_error_m < 1e-9
+    # Held just short of straight, the beam carries about the clamped-pinned Euler load.
+    euler = 4.4934**2 * BEAM.ei / BEAM.length**2
+    assert np.linalg.norm(load.force) == pytest.approx(euler, rel=0.05)
+    # Under the recovered force as a dead load the shape is an equilibrium, but an unstable one
+    # (229 N is far beyond the free cantilever's 28 N buckling load): it is reported so.
+    free = solve_equilibrium(beam.problem(load.force), load.equilibrium.q,
+                             SolverOptions(escape_unstable=False))
+    assert free.q == pytest.approx(load.equilibrium.q, abs=1e-6)
+    assert not free.stable and load.dead_load_min_eigenvalue < 0.0

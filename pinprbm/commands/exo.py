@@ -62,7 +62,8 @@ def run(args: argparse.Namespace) -> int:
         print(f"  {name} tension: {tension:.1f} N")
     for name, deflection in result.tip_deflections.items():
         bow = result.bows.get(name)
-        extra = f", bows {'rearward' if bow > 0 else 'FORWARD'} {abs(bow) * 1e3:.0f} mm" if bow else ""
+        side = "rearward" if bow and bow > 0 else "FORWARD"
+        extra = f", bows {side} {abs(bow) * 1e3:.0f} mm" if bow else ""
         print(f"  {name} tip deflection: {deflection[0] * 1e3:.0f}, {deflection[1] * 1e3:.0f} mm "
               f"(along, across the straight beam){extra}")
     state = "stable" if result.stable else "UNSTABLE"
