@@ -27,6 +27,7 @@ from .errors import InvalidInputError
 from .springs import SpringJoint, frame_id
 
 LAYOUTS = ("mid", "end")
+MAX_PIECES = 1000  # pieces of a PRBM: 1000 take about 20 s to solve, and 40 are accurate enough
 
 
 def _positive(name: str, value: float, unit: str) -> float:
@@ -120,11 +121,18 @@ def spring_positions(length: float, segments: int, layout: str = "mid") -> np.nd
     """Arc lengths [m] of the N springs of a PRBM along a beam of length `length`.
 
     Raises:
-        InvalidInputError: Non-positive length or piece count, or an unknown layout.
+        InvalidInputError: Non-positive length, a piece count not in 1..MAX_PIECES, or an
+            unknown layout.
     """
     _positive("beam length", length, "m")
     if isinstance(segments, bool) or int(segments) != segments or segments < 1:
         raise InvalidInputError(f"number of pieces must be a positive integer, got {segments}")
+    if segments > MAX_PIECES:
+        raise InvalidInputError(
+            f"a beam of more than {MAX_PIECES} pieces is refused, got {segments}: use at most "
+            f"{MAX_PIECES}; 40 pieces already put the tip within 0.05 % of L of the exact "
+            "elastica (load index up to 10)"
+        )
     if layout not in LAYOUTS:
         raise InvalidInputError(f"unknown PRBM layout '{layout}'; known layouts: mid, end")
     piece = length / segments

@@ -31,6 +31,7 @@ from .errors import InvalidInputError
 
 COLUMNS = ("load", "fx", "fy", "x", "y")
 SPACING_TOLERANCE = 0.05  # largest relative deviation of a marker distance from the median
+STRAIGHT_ANGLE = 1e-9  # [rad] turning at a marker below which the markers count as straight
 
 
 @dataclass(frozen=True)
@@ -113,18 +114,24 @@ def read_markers(path: str | Path) -> list[MarkerLoad]:
     tip force [N] and the marker position [m]; each case's markers in order from clamp to tip.
 
     Raises:
-        InvalidInputError: Missing file, wrong header, non-numeric values, a load case whose
-            force changes between rows, or a case that :class:`MarkerLoad` rejects.
+        InvalidInputError: Missing or unreadable file (a directory, not UTF-8 text), wrong
+            header, non-numeric values, a load case whose force changes between rows, or a
+            case that :class:`MarkerLoad` rejects.
 
     """
     path = Path(path)
+    fix = f"give the path of a CSV file with the header {','.join(COLUMNS)}"
+    if not path.exists():
+        raise InvalidInputError(f"markers file '{path}' does not exist; {fix}")
     if not path.is_file():
-        raise InvalidInputError(
-            f"markers file '{path}' does not exist; give the path of a CSV file with the "
-            f"header {','.join(COLUMNS)}"
-        )
-    with path.open(newline="") as stream:
-        rows = list(csv.reader(stream))
+        raise InvalidInputError(f"markers file '{path}' is not a file; {fix}")
+    try:
+        with path.open(newline="", encoding="utf-8") as stream:
+            rows = list(csv.reader(stream))
+    except UnicodeDecodeError:
+        raise InvalidInputError(f"markers file '{path}' is not a UTF-8 text file; {fix}") from None
+    except OSError as error:
+        raise InvalidInputError(f"markers file '{path}' cannot be read: {error.strerror}") from None
     header = [name.strip() for name in rows[0]] if rows else []
     if tuple(header) != COLUMNS:
         raise InvalidInputError(
@@ -200,9 +207,16 @@ def calibrate_bending(loads: Sequence[MarkerLoad], spacing: float | None = None)
     angles, moments = [], []
     for load in loads:
         phi, moment = _turning(load, spacing)
+        if not np.any(np.abs(phi) > STRAIGHT_ANGLE):
+            raise InvalidInputError(
+                f"load case '{load.label}': the markers lie on a straight line, so the beam did "
+                "not bend and its stiffness cannot be measured; give load cases that bend it"
+            )
         # Reversed markers (tip to clamp) still pass the spacing check, but then the turning
-        # falls where the moment grows: the two must rise together.
-        along = float(np.corrcoef(phi, moment)[0, 1]) if phi.size > 1 else 1.0
+        # falls where the moment grows: the two must rise together. A constant turning or
+        # moment has no correlation (NaN, refused below) and would only warn.
+        with np.errstate(divide="ignore", invalid="ignore"):
+            along = float(np.corrcoef(phi, moment)[0, 1]) if phi.size > 1 else 1.0
         if float(phi @ moment) <= 0.0 or not along > 0.0:
             raise InvalidInputError(
                 f"load case '{load.label}': the markers do not bend with the moment of its tip "

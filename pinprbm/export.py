@@ -64,10 +64,9 @@ def table(result: LiftResult) -> tuple[list[str], np.ndarray]:
 
 
 def _format(path: Path, names: list[str], data: np.ndarray) -> str:
-    rows = "\n".join(
-        ("," if path.suffix == ".csv" else "\t").join(f"{x:.6g}" for x in row) for row in data
-    )
-    if path.suffix == ".csv":
+    csv = path.suffix.lower() == ".csv"  # the same test as write_loads' check of the suffix
+    rows = "\n".join(("," if csv else "\t").join(f"{x:.6g}" for x in row) for row in data)
+    if csv:
         return ",".join(names) + "\n" + rows + "\n"
     header = (
         f"{path.stem}\nversion=1\nnRows={data.shape[0]}\nnColumns={data.shape[1]}\n"

@@ -107,8 +107,8 @@ def trial_loads(
         cops.append(c)
     hand = np.zeros((n, 3))
     if box_mass is not None:
-        if box_mass <= 0:
-            raise InvalidInputError(f"box mass must be positive, got {box_mass} kg")
+        if not (np.isfinite(box_mass) and box_mass > 0):  # NaN fails every comparison
+            raise InvalidInputError(f"box mass must be a finite positive number, got {box_mass} kg")
         accel = np.zeros((n, 3))
         if trial.box is not None:
             xz = lowpass(trial.box.xz, trial.rate, cutoff)

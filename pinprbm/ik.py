@@ -67,7 +67,8 @@ class IKResult:
     Attributes:
         q: (frames, nq) configurations.
         residuals: (frames, markers) distance model marker - measured marker [m], NaN if missing.
-        converged: (frames,) whether the last step was below the tolerance.
+        converged: (frames,) whether the last step was below the tolerance (False when a
+            QP of the frame failed).
         iterations: (frames,) iterations made.
 
     """
@@ -89,7 +90,8 @@ class IKResult:
 
     def __repr__(self) -> str:
         return (
-            f"IKResult(frames={self.q.shape[0]}, mean residual {1e3 * np.nanmean(self.residuals):.1f} mm, "
+            f"IKResult(frames={self.q.shape[0]}, "
+            f"mean residual {1e3 * np.nanmean(self.residuals):.1f} mm, "
             f"converged {int(self.converged.sum())}/{self.converged.size})"
         )
 
@@ -143,12 +145,16 @@ class MarkerIK:
         pin.framesForwardKinematics(self.model, self.data, q)
         return np.array([self.data.oMf[f].translation for f in self.frame_ids])
 
-    def step(self, q: np.ndarray, target: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def step(self, q: np.ndarray, target: np.ndarray) -> tuple[np.ndarray | None, np.ndarray]:
         """Return one Gauss-Newton step dq and the residual distances before it.
 
         Args:
             q: Configuration.
             target: (markers, 3) measured positions [m], NaN where missing.
+
+        Returns:
+            ``(dq, distances)``; dq is None when proxsuite did not solve the QP (its status
+            is not ``PROXQP_SOLVED``), since its x is then no step to take.
 
         """
         model, data = self.model, self.data
@@ -187,19 +193,24 @@ class MarkerIK:
             self._qp.init(H, g, None, None, None, None, None, lower, upper)
             self._initialised = True
         self._qp.solve()
-        return np.asarray(self._qp.results.x).copy(), distances
+        dq = np.asarray(self._qp.results.x).copy()
+        solved = self._qp.results.info.status == proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED
+        return (dq if solved and np.isfinite(dq).all() else None), distances
 
     def solve_frame(self, q: np.ndarray, target: np.ndarray, iterations: int):
         """Iterate Gauss-Newton steps on one frame.
 
         Returns:
-            (q, residual distances at q [m], converged, iterations made)
+            (q, residual distances at q [m], converged, iterations made); a QP that proxsuite
+            fails to solve ends the frame, not converged, at the last good q.
 
         """
         converged = False
         made = 0
-        for made in range(1, iterations + 1):
+        for made in range(1, iterations + 1):  # noqa: B007 (the count made is returned)
             dq, _ = self.step(q, target)
+            if dq is None:
+                break
             q = pin.integrate(self.model, q, dq)
             if np.linalg.norm(dq) < self.options.tolerance:
                 converged = True

@@ -90,6 +90,16 @@ class LiftOptions:
     ik: IKOptions = field(default_factory=IKOptions)
     marker_weights: dict[str, float] = field(default_factory=dict)
 
+    def __post_init__(self):
+        if not (np.isfinite(self.cutoff) and self.cutoff > 0):
+            raise InvalidInputError(
+                f"cut-off must be a finite positive number [Hz], got {self.cutoff}"
+            )
+        if self.box_mass is not None and not (np.isfinite(self.box_mass) and self.box_mass > 0):
+            raise InvalidInputError(
+                f"box mass must be a finite positive number [kg] or None, got {self.box_mass}"
+            )
+
 
 @dataclass
 class LiftResult:

@@ -11,7 +11,8 @@ From the mean marker positions of a static (quiet standing) trial, Plug-in-Gait 
    marker; Rab et al. (2002, Gait Posture 15:113) give 0.17, but the default is 0 (the centre at
    the marker): the arm markers of the bundled data set keep their distance to SHO within 4 mm
    while the arm flexes 90 degrees relative to the thorax, as if the arm turned about the
-   marker, and the trial's marker fit is 11 mm with 0 against 19 mm with 0.17. Wrist: mid-point of WRA and WRB. CERV is the C7 marker.
+   marker, and the trial's marker fit is 11 mm with 0 against 19 mm with 0.17. Wrist: mid-point
+   of WRA and WRB. CERV is the C7 marker.
 2. Segment lengths -> scale factors of the model's bodies (:func:`pinprbm.human.scale_segments`):
    pelvis from the hip-centre distance (all three axes), thigh HJC-KJC, shank KJC-AJC, foot from
    the ankle height above the floor, trunk from mid-hips to mid-shoulders, shoulders from the
@@ -27,6 +28,7 @@ From the mean marker positions of a static (quiet standing) trial, Plug-in-Gait 
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -198,7 +200,18 @@ def joint_centres(m: dict[str, np.ndarray], options: SubjectOptions) -> dict[str
 
 
 def scale_factors(jc: dict[str, np.ndarray], floor: float) -> dict[str, float]:
-    """Return the scale factor of each body from joint centres [m] and the floor height [m]."""
+    """Return the scale factor of each body from joint centres [m] and the floor height [m].
+
+    Each body's factor is a measured length over the unscaled model's (joint centre to joint
+    centre for the limbs, hip width for the pelvis, hip-to-shoulder for the trunk; the hands
+    take the forearm's factor). The foot is a modelling choice: it is scaled uniformly, in all
+    three axes, by one measured height, the ankle joint centre above the floor over the
+    model's :data:`~pinprbm.human.ANKLE_HEIGHT`; the heel and toe markers do not enter it, so the
+    foot's length and width follow the ankle height, not the subject's foot.
+
+    Raises:
+        InvalidInputError: A factor outside (0.5, 2), which is not a standing person.
+    """
     d = lambda a, b: float(np.linalg.norm(jc[a] - jc[b]))  # noqa: E731
     s_pelvis = d("L_HJC", "R_HJC") / MODEL_HIP_WIDTH
     mid_sjc = 0.5 * (jc["L_SJC"] + jc["R_SJC"])
@@ -285,7 +298,10 @@ def build_subject(
     frames = (
         static.markers if options.static_frames is None else static.markers[: options.static_frames]
     )
-    with np.errstate(all="ignore"):
+    if frames.shape[0] == 0:
+        raise InvalidInputError(f"{static.source or 'the static trial'} has no frames")
+    with warnings.catch_warnings():  # a marker missing in every frame is reported below
+        warnings.simplefilter("ignore", RuntimeWarning)
         mean = np.nanmean(frames, axis=0)
     m = {n: mean[static.marker_index(n)] for n in names}
     bad = [n for n in names if not np.isfinite(m[n]).all()]

@@ -21,6 +21,7 @@ sides; the others are left NaN (the inverse kinematics skips them). Both are rep
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -256,6 +257,8 @@ def read_c3d(path, max_gap: int = 10, forceplates: bool = True) -> Trial:
     names = [str(n).strip() for n in params["POINT"]["LABELS"]["value"]]
     if points.shape[1] == 0 or not names:
         raise InvalidInputError(f"{path} has no markers")
+    if points.shape[2] == 0:
+        raise InvalidInputError(f"{path} has no frames of marker data; is the file truncated?")
     rate = float(params["POINT"]["RATE"]["value"][0])
     scale = _unit_scale(params["POINT"]["UNITS"]["value"], str(path))
     markers = np.transpose(points[:3], (2, 1, 0)) * scale
@@ -329,19 +332,49 @@ def _runs(mask: np.ndarray):
         yield int(start), int(stop - start)
 
 
-def _read_table(path, n_columns_ok, what: str) -> np.ndarray:
+def _read_table(path, n_columns_ok, what: str, layout: str) -> np.ndarray:
+    """Read a numeric CSV without header; `layout` names its columns in the error messages."""
     path = Path(path)
     if not path.is_file():
         raise InvalidInputError(f"no such {what} file: {path}")
+    expected = f"a {what} file has the columns {layout}"
     try:
-        table = np.loadtxt(path, delimiter=",", ndmin=2)
-    except ValueError as error:
-        raise InvalidInputError(f"{path} is not a numeric CSV {what} file: {error}") from error
-    if not n_columns_ok(table.shape[1]):
+        with warnings.catch_warnings():  # loadtxt warns on a file without data rows
+            warnings.simplefilter("ignore")
+            table = np.loadtxt(path, delimiter=",", ndmin=2)
+    except OSError as error:
+        raise InvalidInputError(f"{what} file {path} cannot be read: {error.strerror}") from None
+    except ValueError as error:  # UnicodeDecodeError is a ValueError too
         raise InvalidInputError(
-            f"{path}: unexpected number of columns {table.shape[1]} for a {what} file"
+            f"{path} is not a numeric CSV {what} file: {_csv_problem(path, error)}; {expected}"
+        ) from None
+    if table.size == 0:
+        raise InvalidInputError(f"{what} file {path} is empty (no data rows); {expected}")
+    if not n_columns_ok(table.shape[1]):
+        raise InvalidInputError(f"{path} has {table.shape[1]} columns; {expected}")
+    bad = np.argwhere(~np.isfinite(table))
+    if bad.size:
+        row, column = bad[0]
+        raise InvalidInputError(
+            f"{what} file {path}, row {row + 1}, column {column + 1} is {table[row, column]}; "
+            "every value must be a finite number: fill the gap or trim the trial"
         )
     return table
+
+
+def _csv_problem(path: Path, error: ValueError) -> str:
+    """What is wrong with a CSV file that loadtxt refused, in words (not numpy's advice)."""
+    if isinstance(error, UnicodeDecodeError):
+        return "it is not a text file"
+    widths = [
+        (number, line.count(",") + 1)
+        for number, line in enumerate(path.read_text(errors="replace").splitlines(), start=1)
+        if line.strip()
+    ]
+    for number, width in widths:
+        if width != widths[0][1]:
+            return f"line {number} has {width} columns, line {widths[0][0]} has {widths[0][1]}"
+    return str(error)
 
 
 def _check_timing(table: np.ndarray, n_frames: int, rate: float, path, what: str) -> None:
@@ -354,8 +387,8 @@ def _check_timing(table: np.ndarray, n_frames: int, rate: float, path, what: str
         file_rate = 1.0 / np.median(np.diff(table[:, 0]))
         if abs(file_rate - rate) > RATE_TOLERANCE * rate:
             raise InvalidInputError(
-                f"{what} file {path} is sampled at {file_rate:.4g} Hz but the markers at {rate:g} Hz; "
-                "resample it to the marker rate"
+                f"{what} file {path} is sampled at {file_rate:.4g} Hz but the markers at "
+                f"{rate:g} Hz; resample it to the marker rate"
             )
 
 
@@ -371,10 +404,14 @@ def read_force_csv(path, n_frames: int, rate: float) -> list[ForcePlate]:
         rate: Marker rate [Hz] the file must have.
 
     Raises:
-        InvalidInputError: not such a file, or its length or rate differs from the markers'.
+        InvalidInputError: not such a file, empty, not numeric, ragged, a wrong column count,
+            a value that is not finite, or its length or rate differs from the markers'.
 
     """
-    table = _read_table(path, lambda c: c > 1 and (c - 1) % 6 == 0, "force")
+    table = _read_table(
+        path, lambda c: c > 1 and (c - 1) % 6 == 0, "force",
+        "t, then Fx, Fy, Fz, COPx, COPy, COPz of each plate",
+    )
     _check_timing(table, n_frames, rate, path, "force")
     return [
         ForcePlate(
@@ -388,10 +425,11 @@ def read_box_csv(path, n_frames: int, rate: float) -> BoxTrajectory:
     """Read a box trajectory CSV: no header, ``t, x, z, angle`` (s, m, m, rad).
 
     Raises:
-        InvalidInputError: not such a file, or its length or rate differs from the markers'.
+        InvalidInputError: not such a file, empty, not numeric, ragged, a wrong column count,
+            a value that is not finite, or its length or rate differs from the markers'.
 
     """
-    table = _read_table(path, lambda c: c == 4, "box")
+    table = _read_table(path, lambda c: c == 4, "box", "t, x, z, angle")
     _check_timing(table, n_frames, rate, path, "box")
     return BoxTrajectory(table[:, 1:3], table[:, 3])
 

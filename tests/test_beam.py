@@ -57,7 +57,7 @@ def test_frames_and_mass_of_a_beam_on_a_parent_frame(layout, spatial):
 
 
 def test_bad_beam_inputs_are_named():
-    """Non-positive sizes, unknown layouts and frames get errors that name them."""
+    """Non-positive sizes, too many pieces, unknown layouts and frames get errors naming them."""
     with pytest.raises(InvalidInputError, match="beam length"):
         BeamProperties(0.0, 1.0)
     with pytest.raises(InvalidInputError, match="bending stiffness"):
@@ -66,6 +66,8 @@ def test_bad_beam_inputs_are_named():
         BeamProperties.from_joint_stiffness(1.0, 0.1, float("nan"))
     with pytest.raises(InvalidInputError, match="positive integer"):
         cantilever(STUDY, 0)
+    with pytest.raises(InvalidInputError, match="more than 1000 pieces.*use at most 1000"):
+        cantilever(STUDY, 100_000)
     with pytest.raises(InvalidInputError, match="unknown PRBM layout 'start'"):
         cantilever(STUDY, 5, layout="start")
     with pytest.raises(NotFoundError, match="unknown frame 'pelvis'.*universe"):

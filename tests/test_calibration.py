@@ -1,6 +1,7 @@
 """Stiffness calibration: elastica bending-test markers, the CSV reader, the material."""
 
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -99,3 +100,23 @@ def test_bad_markers_files_get_clear_errors(tmp_path):
     text.write_text("load,fx,fy,x,y\na,0,-10,zero,0\n")
     with pytest.raises(InvalidInputError, match="line 2"):
         read_markers(text)
+
+
+def test_unreadable_markers_files_name_the_file(tmp_path):
+    """A binary file and a directory are refused naming the file, with no traceback."""
+    binary = tmp_path / "markers.csv"
+    binary.write_bytes(bytes(range(128, 256)) * 4)
+    with pytest.raises(InvalidInputError, match="'.*markers.csv' is not a UTF-8 text file"):
+        read_markers(binary)
+    with pytest.raises(InvalidInputError, match="is not a file"):
+        read_markers(tmp_path)
+
+
+def test_straight_markers_are_refused_without_warnings():
+    """Markers on a straight line (no bending) get a clear error and no numpy warning."""
+    points = np.c_[np.arange(5) * SPACING, np.zeros(5)]
+    straight = MarkerLoad("straight", np.array([0.0, -10.0]), points)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(InvalidInputError, match="'straight': the markers lie on a straight"):
+            calibrate_bending([straight])

@@ -1,3 +1,5 @@
+import re
+
 import numpy as np
 import pytest
 
@@ -7,7 +9,7 @@ from pinprbm.export import table, write_loads
 
 
 def test_csv_columns(lift_result, tmp_path):
-    """The CSV has time first, one moment column per human DoF, then the L5/S1 and pelvis columns."""
+    """The CSV has time, one moment column per human DoF, then the L5/S1 and pelvis columns."""
     path = write_loads(lift_result, tmp_path / "loads.csv")
     header = path.read_text().splitlines()[0].split(",")
     assert header[0] == "time"
@@ -63,7 +65,7 @@ def test_cli_bundled_trial_writes_csv_and_sto(tmp_path, capsys):
 
 
 def test_cli_bad_input_one_line_no_output(tmp_path, capsys):
-    """A file that is not a C3D ends the CLI with status 2, one line on stderr and no output file."""
+    """A file that is not a C3D ends the CLI with status 2, one line on stderr, no output file."""
     fake = tmp_path / "fake.c3d"
     fake.write_text("not a c3d\n")
     out = tmp_path / "loads.csv"
@@ -81,3 +83,45 @@ def test_cli_force_mismatch(bundled, tmp_path, capsys):
     out = tmp_path / "loads.csv"
     assert main(["lift", "--c3d", str(bundled.c3d), "--forces", str(short), "--out", str(out)]) == 2
     assert "100 rows" in capsys.readouterr().err and not out.exists()
+
+
+def test_upper_case_csv_suffix_writes_csv(lift_result, tmp_path):
+    """An output named ``.CSV`` gets the CSV format, as the command line's suffix check assumes."""
+    text = write_loads(lift_result, tmp_path / "UP.CSV").read_text()
+    assert text.startswith("time,") and "endheader" not in text
+
+
+def _refuse_computation(*args, **kwargs):
+    raise AssertionError("the trial was computed")
+
+
+@pytest.mark.parametrize(
+    ("option", "name", "message"),
+    [
+        ("--plot", "missing/l5s1.png", "--plot .*missing does not exist; create it"),
+        ("--out", "missing/loads.csv", "--out .*missing does not exist; create it"),
+        ("--plot", "l5s1.jpg", "--plot .*l5s1.jpg must end in .png"),
+        ("--html", "trial.txt", "--html .*trial.txt must end in .html or .htm"),
+    ],
+)
+def test_cli_bad_output_fails_before_the_run(tmp_path, capsys, monkeypatch, option, name, message):
+    """An output in a missing directory or with a wrong suffix fails at once and writes nothing."""
+    monkeypatch.setattr("pinprbm.commands.lift.lift_inputs", _refuse_computation)
+    argv = ["lift", "--out", str(tmp_path / "loads.csv"), option, str(tmp_path / name)]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and re.search(message, err[0]), err
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize(
+    ("option", "value"),
+    [("--box-mass", "nan"), ("--subject-mass", "-80"), ("--cutoff", "inf"), ("--max-gap", "-1")],
+)
+def test_cli_bad_numbers_name_the_option(tmp_path, capsys, option, value):
+    """A NaN, infinite or negative number ends the CLI at once with one line naming the option."""
+    out = tmp_path / "loads.csv"
+    assert main(["lift", "--no-exo", "--out", str(out), option, value]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and option in err[0], err
+    assert not out.exists()

@@ -1,6 +1,8 @@
 import numpy as np
 import pytest
 
+from pinprbm.errors import InvalidInputError
+from pinprbm.external_loads import trial_loads
 from pinprbm.inverse_dynamics import ExternalWrench
 from pinprbm.lift import ExoFrameResult, Exoskeleton, LiftOptions, run_lift
 from pinprbm.lifting_data import BOX_MASS, published_l5s1
@@ -34,7 +36,7 @@ def _check_peaks(result, joints):
 
 
 def test_hip_and_knee_peaks_match_authors(lift_result):
-    """Hip and knee sagittal peaks per leg are within 25 % of the authors' 2-D values (130, 26 N m)."""
+    """Hip and knee sagittal peaks per leg are within 25 % of the authors' 2-D 130 and 26 N m."""
     _check_peaks(lift_result, (("hip_Z", 130.0), ("knee_Z", 26.0)))
 
 
@@ -80,3 +82,11 @@ def test_exoskeleton_hook(stoop_trial, subject, lift_result):
         out.pelvis_residual[:, 0], lift_result.pelvis_residual[:, 0] - 10.0, atol=1e-6
     )
     np.testing.assert_allclose(out.l5s1_extension, lift_result.l5s1_extension, atol=1e-9)
+
+
+def test_nan_box_mass_is_refused(stoop_trial):
+    """A NaN box mass is refused by the options and by the external loads, naming the box mass."""
+    with pytest.raises(InvalidInputError, match="box mass must be a finite positive number"):
+        LiftOptions(box_mass=float("nan"))
+    with pytest.raises(InvalidInputError, match="box mass must be a finite positive number"):
+        trial_loads(stoop_trial, ("plate2",), "plate1", float("nan"), 6.0)

@@ -1,10 +1,12 @@
+import warnings
+
 import ezc3d
 import numpy as np
 import pytest
 
 from pinprbm.errors import InvalidInputError, PinprbmError
 from pinprbm.subject import build_subject
-from pinprbm.trial import load_trial, read_c3d, read_force_csv
+from pinprbm.trial import load_trial, read_box_csv, read_c3d, read_force_csv
 
 
 def write_c3d(path, names, points_m, rate=50.0, plate=None):
@@ -105,3 +107,42 @@ def test_missing_markers_are_named(tmp_path, static_trial):
     trial = read_c3d(tmp_path / "few.c3d")
     with pytest.raises(PinprbmError, match="lacks the markers RASI, LKNE"):
         build_subject(trial)
+
+
+@pytest.mark.parametrize("reader", [read_force_csv, read_box_csv])
+def test_nan_in_a_csv_names_file_row_and_column(bundled, tmp_path, reader):
+    """A NaN in the force or box CSV is refused naming the file, its 1-based row and column."""
+    source = bundled.forces if reader is read_force_csv else bundled.box
+    rows = np.loadtxt(source, delimiter=",")
+    rows[10, 3] = np.nan
+    path = tmp_path / "gap.csv"
+    np.savetxt(path, rows, delimiter=",")
+    with pytest.raises(InvalidInputError, match=r"gap.csv, row 11, column 4 is nan"):
+        reader(path, 181, 50.0)
+
+
+def test_empty_or_ragged_csv_gets_a_clean_error(tmp_path):
+    """An empty force CSV says it is empty and a ragged box CSV names the line, without warnings."""
+    empty = tmp_path / "empty.csv"
+    empty.write_text("")
+    ragged = tmp_path / "ragged.csv"
+    ragged.write_text("0,1,2,3\n0.02,1,2,3\n0.04,1,2\n")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(InvalidInputError, match="empty.csv is empty.*t, then Fx, Fy, Fz"):
+            read_force_csv(empty, 181, 50.0)
+        with pytest.raises(InvalidInputError, match="line 3 has 3 columns.*t, x, z, angle") as info:
+            read_box_csv(ragged, 3, 50.0)
+    assert "usecols" not in str(info.value)
+
+
+def test_truncated_c3d_has_no_frames(bundled, tmp_path):
+    """A C3D cut off before its first frame, and a trial of no frames, get clear errors."""
+    truncated = tmp_path / "truncated.c3d"
+    truncated.write_bytes(bundled.c3d.read_bytes()[:2048])
+    with pytest.raises(InvalidInputError, match="no frames of marker data; is the file truncated"):
+        read_c3d(truncated)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(InvalidInputError, match="has no frames"):
+            build_subject(load_trial(bundled.static_c3d).slice(0, 0))

@@ -45,11 +45,12 @@ def test_view_without_server_reports_and_still_writes(tmp_path, capsys):
     assert out.exists() and out.read_text().startswith("time,")
 
 
-def test_html_into_missing_directory_reports_and_still_writes(tmp_path, capsys):
-    """--html into a missing directory: a clear message, status 1, loads written, no file."""
+def test_html_into_missing_directory_fails_before_the_run(tmp_path, capsys):
+    """--html into a missing directory: one line naming it, status 2, before the run, no file."""
     out = tmp_path / "loads.csv"
     html = tmp_path / "missing" / "lift.html"
     status = main(["lift", "--no-exo", "--html", str(html), "--out", str(out)])
-    assert status == 1
-    assert "viewer:" in capsys.readouterr().err
-    assert out.exists() and not html.exists()
+    assert status == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--html" in err[0] and "does not exist" in err[0]
+    assert list(tmp_path.iterdir()) == []

@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import io
+import math
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
+from ..atomic import write_atomic
 from ..errors import InvalidInputError
 
 NAME = "lift"
@@ -137,6 +140,26 @@ def _inputs(args, human=None):
     return trial, build_subject(static, options, human), args.box_mass, False
 
 
+def check_input_options(args) -> None:
+    """Refuse non-finite or out-of-range numbers of :func:`add_input_arguments`, naming the option.
+
+    Raises:
+        InvalidInputError: a mass or the cut-off not a finite positive number, --max-gap < 0.
+
+    """
+    for option, value, unit in (
+        ("--subject-mass", args.subject_mass, "kg"),
+        ("--box-mass", args.box_mass, "kg"),
+        ("--cutoff", args.cutoff, "Hz"),
+    ):
+        if value is not None and not (math.isfinite(value) and value > 0.0):
+            raise InvalidInputError(
+                f"{option} must be a finite positive number [{unit}], got {value}"
+            )
+    if args.max_gap < 0:
+        raise InvalidInputError(f"--max-gap must be 0 or more frames, got {args.max_gap}")
+
+
 def lift_inputs(args, human=None):
     """Build the trial, the subject and the pipeline options from the input options.
 
@@ -148,11 +171,13 @@ def lift_inputs(args, human=None):
         ``(trial, subject, lift_options, bundled)``; bundled: whether it is the bundled trial.
 
     Raises:
-        InvalidInputError: unreadable or inconsistent files, no force plates.
+        InvalidInputError: bad numbers (:func:`check_input_options`), unreadable or
+            inconsistent files, no force plates.
 
     """
     from ..lift import LiftOptions
 
+    check_input_options(args)
     trial, subject, box_mass, bundled = _inputs(args, human)
     if not trial.plates:
         raise InvalidInputError(f"{trial.source} has no force plates; give --forces")
@@ -172,10 +197,13 @@ def run(args) -> int:
     from ..lift import run_lift
     from ..trial_view import StreamingExoskeleton, trial_frames, trial_scene
 
-    if args.out.suffix.lower() not in FORMATS:
-        raise InvalidInputError(f"--out {args.out} must end in .csv or .sto")
+    # Every output is checked before the run, so that a typo does not cost a whole trial.
+    check_output("--out", args.out, FORMATS)
     if args.plot is not None:
-        _matplotlib()  # fail before the run, not after it
+        check_output("--plot", args.plot, (".png",))
+        _matplotlib()
+    if args.html is not None:
+        check_output("--html", args.html, (".html", ".htm"))
     start = time.perf_counter()
     trial, subject, options, bundled = lift_inputs(args)
     box_mass = options.box_mass
@@ -218,6 +246,35 @@ def run(args) -> int:
     stages = ", ".join(f"{k.replace('_', ' ')} {v:.2f} s" for k, v in result.timings.items())
     print(f"  wall time {wall:.2f} s ({stages}); wrote {args.out}")
     return status
+
+
+def check_output(option: str, path: Path, suffixes) -> None:
+    """Refuse an output path with another suffix, in a missing directory, or that is a directory.
+
+    Raises:
+        InvalidInputError: naming the option, the path and what to change.
+
+    """
+    if path.suffix.lower() not in suffixes:
+        raise InvalidInputError(f"{option} {path} must end in {' or '.join(suffixes)}")
+    if not path.parent.resolve().is_dir():
+        raise InvalidInputError(
+            f"{option} {path}: the directory {path.parent} does not exist; create it first"
+        )
+    if path.is_dir():
+        raise InvalidInputError(f"{option} {path} is a directory; give a file name")
+
+
+def write_figure(fig, path: Path) -> Path:
+    """Render a matplotlib figure as PNG in memory, close it and write it whole or not at all."""
+    import matplotlib.pyplot as plt
+
+    buffer = io.BytesIO()
+    try:
+        fig.savefig(buffer, format="png", dpi=120)
+    finally:
+        plt.close(fig)
+    return write_atomic(path, buffer.getvalue())
 
 
 def _matplotlib():
@@ -270,5 +327,4 @@ def _plot(baseline, with_exo, path: Path, bundled: bool) -> None:
     ax.legend()
     ax.grid(True, alpha=0.3)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    write_figure(fig, path)

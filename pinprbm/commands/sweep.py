@@ -1,0 +1,147 @@
+"""``pinprbm sweep``: the lifting trial with the exoskeleton for every combination of parameters."""
+
+from __future__ import annotations
+
+import argparse
+import math
+import time
+from pathlib import Path
+
+from ..errors import InvalidInputError
+from .lift import (
+    _matplotlib,
+    _progress,
+    add_input_arguments,
+    check_output,
+    lift_inputs,
+    write_figure,
+)
+
+NAME = "sweep"
+HELP = "design study: the lifting trial for every combination of exoskeleton parameters"
+
+
+def add_arguments(parser) -> None:
+    """Add the options of ``pinprbm sweep``."""
+    from ..sweep import parameter_table
+
+    parser.formatter_class = argparse.RawDescriptionHelpFormatter
+    parser.epilog = (
+        "PARAM=VALUES: start:stop:count (linearly spaced, both ends included), a,b,c or one "
+        "value.\nKnown parameters (name, unit, what it sets):\n" + parameter_table()
+    )
+    parser.add_argument("assignments", nargs="*", metavar="PARAM=VALUES",
+                        help="e.g. lower_stiffness=1.2:2.0:5 lower_pieces=5,10,20")
+    add_input_arguments(parser)
+    parser.add_argument("--frames", metavar="START:STOP",
+                        help="only these frames of the trial (a shorter study)")
+    where = parser.add_mutually_exclusive_group()
+    where.add_argument("--jobs", type=int, default=1, metavar="N",
+                       help="local worker processes (default 1: in this process)")
+    where.add_argument("--scheduler", metavar="ADDRESS",
+                       help="run on the Dask cluster of this scheduler (tcp://host:port)")
+    parser.add_argument("--no-exo", action="store_true",
+                        help="add the baseline run without the exoskeleton")
+    parser.add_argument("--out", type=Path, default=Path("sweep.csv"),
+                        help="results, one row per run (CSV; default sweep.csv)")
+    parser.add_argument("--plot", type=Path, metavar="FILE.png",
+                        help="peak L5/S1 moment against the first parameter")
+
+
+def _frames(text: str | None) -> tuple[int, int] | None:
+    if text is None:
+        return None
+    start, sep, stop = text.partition(":")
+    if sep:
+        try:
+            return int(start), int(stop)
+        except ValueError:
+            pass
+    raise InvalidInputError(f"--frames '{text}' must be START:STOP (frame numbers)")
+
+
+def run(args) -> int:
+    """Run ``pinprbm sweep``; return the exit status."""
+    from ..human import load_human
+    from ..sweep import SweepInputs, check_frames, plan, write_rows
+    from ..sweep_executors import connect, run_sweep
+
+    start = time.perf_counter()
+    designs = plan(args.assignments, baseline=args.no_exo)
+    frames = _frames(args.frames)
+    check_output("--out", args.out, (".csv",))  # every output checked before the runs
+    if args.plot is not None:
+        check_output("--plot", args.plot, (".png",))
+        _matplotlib()
+    if args.jobs < 1:
+        raise InvalidInputError(f"--jobs must be >= 1, got {args.jobs}")
+    client = connect(args.scheduler) if args.scheduler else None
+    try:
+        trial, subject, lift_options, _ = lift_inputs(args, load_human(with_visuals=False))
+        check_frames(trial, frames)
+        inputs = SweepInputs(trial, subject, lift_options)
+        show = _progress()
+        rows = run_sweep(inputs, designs, frames, args.jobs, client,
+                         (lambda done, total: show("sweep runs", done, total)) if show else None)
+    finally:
+        if client is not None:
+            client.close()
+    write_rows(rows, args.out)
+    if args.plot is not None:
+        _plot(rows, designs, args.plot)
+    _print_summary(args, trial, frames, rows, designs, time.perf_counter() - start)
+    return 0
+
+
+def _print_summary(args, trial, frames, rows, designs, wall: float) -> None:
+    where = f"on {args.scheduler}" if args.scheduler else f"{args.jobs} job(s)"
+    span = f"frames {frames[0]}:{frames[1]}" if frames else f"{trial.n_frames} frames"
+    print(f"pinprbm sweep: {trial.source}, {span}, {len(rows)} runs, {where}")
+    names = [p for p, _ in designs[0].values] if designs[0].values else []
+    widths = [max(len(n), 8) for n in names]
+    header = " ".join(f"{n:>{w}}" for n, w in zip(names, widths, strict=True))
+    print(f"  {header} {'exo':>4} {'L5/S1 peak':>10} {'mean':>7} {'foot [N]':>9} "
+          f"{'string [N]':>10} {'conv':>5} {'time [s]':>8}")
+    for design, row in zip(designs, rows, strict=True):
+        given = dict(design.values)
+        cells = " ".join(f"{_text(given.get(n, '')):>{w}}"
+                         for n, w in zip(names, widths, strict=True))
+        foot = max(row.get(f"peak_{s}_foot_force_N", math.nan) for s in ("left", "right"))
+        string = max(row.get(f"peak_{s}_string_tension_N", math.nan) for s in ("left", "right"))
+        converged = (f"{row['frames_converged']:.0f}" if "frames_converged" in row else "-")
+        print(f"  {cells} {'yes' if design.exoskeleton else 'no':>4} "
+              f"{row['peak_l5s1_extension_Nm']:>10.1f} {row['mean_l5s1_extension_Nm']:>7.1f} "
+              f"{foot:>9.1f} {string:>10.1f} {converged:>5} {row['wall_time_s']:>8.2f}")
+    print(f"  wall time {wall:.2f} s; wrote {args.out}")
+
+
+def _text(value) -> str:
+    return value if isinstance(value, str) else f"{value:g}"
+
+
+def _plot(rows, designs, path: Path) -> None:
+    """Peak L5/S1 extension against the first parameter, one line per value of the others."""
+    plt = _matplotlib()
+    fig, ax = plt.subplots(figsize=(7, 4))
+    exo = [(d, r) for d, r in zip(designs, rows, strict=True) if d.exoskeleton]
+    if exo and exo[0][0].values:
+        first = exo[0][0].values[0][0]
+        lines: dict[tuple, list] = {}
+        for design, row in exo:
+            values = dict(design.values)
+            rest = tuple((n, v) for n, v in design.values if n != first)
+            lines.setdefault(rest, []).append((values[first], row["peak_l5s1_extension_Nm"]))
+        for rest, points in lines.items():
+            x, y = zip(*points, strict=True)
+            label = ", ".join(f"{n}={_text(v)}" for n, v in rest) or "with the exoskeleton"
+            ax.plot(x, y, "o-", label=label)
+        ax.set_xlabel(first)
+    for design, row in zip(designs, rows, strict=True):
+        if not design.exoskeleton:
+            ax.axhline(row["peak_l5s1_extension_Nm"], color="k", ls="--",
+                       label="without the exoskeleton")
+    ax.set_ylabel("peak L5/S1 extension moment [N m]")
+    ax.grid(True, alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    write_figure(fig, path)
