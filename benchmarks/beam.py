@@ -27,6 +27,7 @@ def time_solves(beam: Cantilever, start: str, repeats: int = 20):
         beam: The cantilever.
         start: ``"straight"`` (cold), ``"previous"`` (the equilibrium of the previous load,
             10 N less) or ``"nearby"`` (the equilibrium of a load 1 % smaller).
+        repeats: Passes over the load ramp.
     """
     times, iterations = [], []
     for _ in range(repeats):

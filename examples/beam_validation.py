@@ -26,7 +26,8 @@ SEGMENTS = (5, 10, 20, 40)
 
 
 def main() -> None:
-    print(f"beam L = {BEAM.length} m, EI = {BEAM.ei:.3f} N m^2; tip error |PRBM - elastica| in % of L")
+    print(f"beam L = {BEAM.length} m, EI = {BEAM.ei:.3f} N m^2; "
+          "tip error |PRBM - elastica| in % of L")
     for angle in (-90.0, -45.0):
         direction = np.array([math.cos(math.radians(angle)), math.sin(math.radians(angle))])
         print(f"\nforce direction {angle:.0f} deg")

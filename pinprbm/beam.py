@@ -125,7 +125,10 @@ def spring_positions(length: float, segments: int, layout: str = "mid") -> np.nd
             unknown layout.
     """
     _positive("beam length", length, "m")
-    if isinstance(segments, bool) or int(segments) != segments or segments < 1:
+    whole = isinstance(segments, int | np.integer) and not isinstance(segments, bool)
+    if not whole and not (isinstance(segments, float) and segments.is_integer()):
+        raise InvalidInputError(f"number of pieces must be a positive integer, got {segments}")
+    if segments < 1:
         raise InvalidInputError(f"number of pieces must be a positive integer, got {segments}")
     if segments > MAX_PIECES:
         raise InvalidInputError(

@@ -1,4 +1,4 @@
-"""Analytic gradients and Hessians of every energy term and constraint against finite differences."""
+"""Analytic gradients and Hessians of energy terms and constraints against finite differences."""
 
 import numpy as np
 import pinocchio as pin
@@ -195,4 +195,5 @@ def test_beams_on_an_earlier_branch_are_reordered_depth_first():
     pin.framesForwardKinematics(ordered, d_new, q)
     for i in range(len(model.frames)):
         assert d_new.oMf[i].translation == pytest.approx(d_old.oMf[i].translation)
-    assert sum(i.mass for i in ordered.inertias) == pytest.approx(sum(i.mass for i in model.inertias))
+    mass = sum(i.mass for i in model.inertias)
+    assert sum(i.mass for i in ordered.inertias) == pytest.approx(mass)

@@ -62,7 +62,8 @@ def test_linear_constraint_and_bounds_return_multipliers():
     assert result.q[1:] == pytest.approx(0.0, abs=1e-9)
     # Under a load bending the beam upwards, the third joint rests on its bound.
     problem = beam.problem([0.0, 30.0])
-    result = solve_equilibrium(problem, pin.neutral(model), SolverOptions(respect_joint_limits=True))
+    bounded = SolverOptions(respect_joint_limits=True)
+    result = solve_equilibrium(problem, pin.neutral(model), bounded)
     assert result.q[2] == pytest.approx(0.05, abs=1e-9)
     assert result.multipliers["bounds"][2] > 0.0
 

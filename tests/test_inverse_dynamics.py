@@ -19,7 +19,7 @@ def _ancestors(model, j):
 
 
 def test_static_lumbar_moment_is_upper_body_weight(subject):
-    """Standing still, the lumbar moment equals the moment of the upper body's weight, computed apart."""
+    """Standing still, the lumbar moment is the moment of the upper body's weight."""
     human = subject.human
     model, data = human.model, human.model.createData()
     q = subject.q_static.copy()
@@ -40,7 +40,7 @@ def test_static_lumbar_moment_is_upper_body_weight(subject):
 
 
 def test_pelvis_residual_vanishes_when_ground_balances(subject):
-    """Standing still on a ground force equal to the weight under the COM, the pelvis residual is zero."""
+    """Standing on a ground force equal to the weight under the COM, the pelvis residual is zero."""
     human = subject.human
     model, data = human.model, human.model.createData()
     q = subject.q_static
@@ -57,7 +57,7 @@ def test_pelvis_residual_vanishes_when_ground_balances(subject):
 
 
 def test_wrench_about_point_equals_wrench_at_origin(subject):
-    """A force at a point equals the same force at the frame origin plus the moment of the offset."""
+    """A force at a point equals that force at the frame origin plus the moment of the offset."""
     human = subject.human
     model, data = human.model, human.model.createData()
     pin.framesForwardKinematics(model, data, subject.q_static)
