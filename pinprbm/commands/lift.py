@@ -231,8 +231,9 @@ def run(args) -> int:
     )
     print(
         f"  marker residual: mean {1e3 * np.nanmean(result.marker_mean):.1f} mm, "
-        f"max {1e3 * np.nanmax(result.marker_max):.1f} mm; IK converged "
-        f"{int(result.converged.sum())}/{result.converged.size} frames"
+        f"max {1e3 * np.nanmax(result.marker_max):.1f} mm; IK step below its tolerance in "
+        f"{int(result.converged.sum())}/{result.converged.size} frames "
+        "(warm-started, a fixed number of Gauss-Newton steps per frame)"
     )
     print("  peak L5/S1 extension moment " + _peak_text(baseline) + " without the exoskeleton")
     if not args.no_exo:
