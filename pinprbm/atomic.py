@@ -9,6 +9,29 @@ from pathlib import Path
 from .errors import InvalidInputError
 
 
+def check_output(option: str, path: str | Path, suffixes) -> Path:
+    """Refuse an output path with another suffix, in a missing directory, or that is a directory.
+
+    Args:
+        option: How the caller names the output in messages (``"--out"``, ``"output"``).
+        path: The output file.
+        suffixes: Accepted suffixes, lower case (``(".csv", ".sto")``); case is ignored.
+
+    Raises:
+        InvalidInputError: naming the option, the path and what to change.
+    """
+    path = Path(path)
+    if path.suffix.lower() not in suffixes:
+        raise InvalidInputError(f"{option} {path} must end in {' or '.join(suffixes)}")
+    if not path.parent.resolve().is_dir():
+        raise InvalidInputError(
+            f"{option} {path}: the directory {path.parent} does not exist; create it first"
+        )
+    if path.is_dir():
+        raise InvalidInputError(f"{option} {path} is a directory; give a file name")
+    return path
+
+
 def write_atomic(path: str | Path, content: str | bytes) -> Path:
     """Write `content` to `path` so that the file is either complete or untouched.
 

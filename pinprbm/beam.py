@@ -25,16 +25,10 @@ import pinocchio as pin
 
 from .errors import InvalidInputError
 from .springs import SpringJoint, frame_id
+from .validation import positive, positive_integer
 
 LAYOUTS = ("mid", "end")
 MAX_PIECES = 1000  # pieces of a PRBM: 1000 take about 20 s to solve, and 40 are accurate enough
-
-
-def _positive(name: str, value: float, unit: str) -> float:
-    value = float(value)
-    if not (math.isfinite(value) and value > 0.0):
-        raise InvalidInputError(f"{name} must be a positive finite number [{unit}], got {value}")
-    return value
 
 
 @dataclass(frozen=True)
@@ -54,10 +48,10 @@ class BeamProperties:
     mass_per_length: float = 0.0
 
     def __post_init__(self):
-        _positive("beam length", self.length, "m")
-        _positive("bending stiffness EI", self.ei, "N m^2")
+        positive("beam length", self.length, "m")
+        positive("bending stiffness EI", self.ei, "N m^2")
         if self.ei_sideways is not None:
-            _positive("sideways bending stiffness", self.ei_sideways, "N m^2")
+            positive("sideways bending stiffness", self.ei_sideways, "N m^2")
         if not (math.isfinite(self.mass_per_length) and self.mass_per_length >= 0.0):
             raise InvalidInputError(
                 f"mass per length must be >= 0 [kg/m], got {self.mass_per_length}"
@@ -84,9 +78,9 @@ class BeamProperties:
         Returns:
             EI = E b t^3 / 12, sideways E t b^3 / 12, mass per length density b t.
         """
-        modulus = _positive("Young's modulus", youngs_modulus, "Pa")
-        b = _positive("section width", width, "m")
-        t = _positive("section thickness", thickness, "m")
+        modulus = positive("Young's modulus", youngs_modulus, "Pa")
+        b = positive("section width", width, "m")
+        t = positive("section thickness", thickness, "m")
         return cls(
             length=length,
             ei=modulus * b * t**3 / 12.0,
@@ -109,8 +103,8 @@ class BeamProperties:
             stiffness_nm_per_deg: Spring rate per piece [N m / deg].
             **kwargs: ``ei_sideways``, ``mass_per_length``.
         """
-        rate = _positive("joint stiffness", stiffness_nm_per_deg, "N m/deg") * 180.0 / math.pi
-        return cls(length=length, ei=rate * _positive("piece length", piece_length, "m"), **kwargs)
+        rate = positive("joint stiffness", stiffness_nm_per_deg, "N m/deg") * 180.0 / math.pi
+        return cls(length=length, ei=rate * positive("piece length", piece_length, "m"), **kwargs)
 
     def piece_stiffness(self, segments: int) -> float:
         """Spring rate EI N / L of one of `segments` pieces [N m / rad]."""
@@ -124,12 +118,8 @@ def spring_positions(length: float, segments: int, layout: str = "mid") -> np.nd
         InvalidInputError: Non-positive length, a piece count not in 1..MAX_PIECES, or an
             unknown layout.
     """
-    _positive("beam length", length, "m")
-    whole = isinstance(segments, int | np.integer) and not isinstance(segments, bool)
-    if not whole and not (isinstance(segments, float) and segments.is_integer()):
-        raise InvalidInputError(f"number of pieces must be a positive integer, got {segments}")
-    if segments < 1:
-        raise InvalidInputError(f"number of pieces must be a positive integer, got {segments}")
+    positive("beam length", length, "m")
+    segments = positive_integer("number of pieces", segments)
     if segments > MAX_PIECES:
         raise InvalidInputError(
             f"a beam of more than {MAX_PIECES} pieces is refused, got {segments}: use at most "

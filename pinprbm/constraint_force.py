@@ -28,6 +28,7 @@ from .errors import InvalidInputError
 from .inverse import check_reach
 from .kinematics import Point
 from .potential import Bushing
+from .validation import positive_integer
 
 GAIN = 1e4  # k_e of the study's public example [N / m]
 RAMP = 10  # n_ramp [steps]
@@ -83,12 +84,6 @@ def ramp_factor(n: int, ramp: int = RAMP) -> float:
     return 0.5 * (1.0 - math.cos(math.pi * n / ramp))
 
 
-def _positive_int(name: str, value) -> int:
-    if isinstance(value, bool) or int(value) != value or value < 1:
-        raise InvalidInputError(f"{name} must be a positive integer, got {value}")
-    return int(value)
-
-
 def solve_constraint_force(
     cantilever: Cantilever,
     target,
@@ -121,8 +116,8 @@ def solve_constraint_force(
     target = check_reach(cantilever, target)
     if not (math.isfinite(gain) and gain > 0.0):
         raise InvalidInputError(f"controller gain k_e must be a positive number [N/m], got {gain}")
-    ramp = _positive_int("ramp length n_ramp", ramp)
-    steps = _positive_int("number of steps", steps)
+    ramp = positive_integer("ramp length n_ramp", ramp)
+    steps = positive_integer("number of steps", steps)
     goal = Point("universe", [target[0], target[1], 0.0])
     spring = Bushing(cantilever.tip, goal, 0.0, name="constraint_force")
     problem = cantilever.problem(terms=[spring])

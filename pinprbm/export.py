@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .atomic import write_atomic
+from .atomic import check_output, write_atomic
 from .errors import InvalidInputError
 from .lift import LiftResult
 
@@ -83,7 +83,6 @@ def write_loads(result: LiftResult, path) -> Path:
 
     """
     path = Path(path)
-    if path.suffix.lower() not in FORMATS:
-        raise InvalidInputError(f"output {path} must end in one of {', '.join(FORMATS)}")
+    check_output("output", path, FORMATS)
     names, data = table(result)
     return write_atomic(path, _format(path, names, data))

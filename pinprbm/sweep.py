@@ -45,7 +45,7 @@ from pathlib import Path
 import numpy as np
 
 from .assembly import ExoskeletonOptions
-from .atomic import write_atomic
+from .atomic import check_output, write_atomic
 from .errors import InvalidInputError, NotFoundError
 from .exo_trial import TrialExoskeleton
 from .human import HumanModel
@@ -430,7 +430,7 @@ def write_rows(rows: list[dict], path) -> Path:
         InvalidInputError: Not a .csv name, or its directory does not exist.
     """
     path = Path(path)
-    check_output(path)
+    check_output("output", path, (".csv",))
     names = columns_of(rows)
     buffer = io.StringIO()
     writer = csv.writer(buffer, lineterminator="\n")
@@ -438,14 +438,6 @@ def write_rows(rows: list[dict], path) -> Path:
     for row in rows:
         writer.writerow([_cell(row.get(name, math.nan)) for name in names])
     return write_atomic(path, buffer.getvalue())
-
-
-def check_output(path: Path) -> None:
-    """Raise InvalidInputError unless `path` is a .csv file in an existing directory."""
-    if path.suffix.lower() != ".csv":
-        raise InvalidInputError(f"output {path} must end in .csv")
-    if not path.parent.resolve().is_dir():
-        raise InvalidInputError(f"directory {path.parent} of the output does not exist")
 
 
 def _cell(value) -> str:

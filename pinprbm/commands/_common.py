@@ -8,6 +8,7 @@ import math
 
 from ..beam import LAYOUTS, BeamProperties
 from ..errors import InvalidInputError
+from ..validation import positive_integer
 
 
 def add_beam_arguments(parser: argparse.ArgumentParser) -> None:
@@ -31,8 +32,7 @@ def add_beam_arguments(parser: argparse.ArgumentParser) -> None:
 
 def beam_from_args(args: argparse.Namespace) -> BeamProperties:
     """Build the beam's properties from the parsed options."""
-    if args.segments is None or args.segments < 1:
-        raise InvalidInputError(f"--segments must be a positive integer, got {args.segments}")
+    positive_integer("--segments", args.segments)
     if args.ei is not None:
         return BeamProperties(args.length, args.ei)
     if args.joint_stiffness is not None:

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..atomic import write_atomic
+from ..atomic import check_output, write_atomic
 from ..errors import InvalidInputError
 
 NAME = "lift"
@@ -247,23 +247,6 @@ def run(args) -> int:
     stages = ", ".join(f"{k.replace('_', ' ')} {v:.2f} s" for k, v in result.timings.items())
     print(f"  wall time {wall:.2f} s ({stages}); wrote {args.out}")
     return status
-
-
-def check_output(option: str, path: Path, suffixes) -> None:
-    """Refuse an output path with another suffix, in a missing directory, or that is a directory.
-
-    Raises:
-        InvalidInputError: naming the option, the path and what to change.
-
-    """
-    if path.suffix.lower() not in suffixes:
-        raise InvalidInputError(f"{option} {path} must end in {' or '.join(suffixes)}")
-    if not path.parent.resolve().is_dir():
-        raise InvalidInputError(
-            f"{option} {path}: the directory {path.parent} does not exist; create it first"
-        )
-    if path.is_dir():
-        raise InvalidInputError(f"{option} {path} is a directory; give a file name")
 
 
 def write_figure(fig, path: Path) -> Path:

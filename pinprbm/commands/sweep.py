@@ -7,12 +7,12 @@ import math
 import time
 from pathlib import Path
 
+from ..atomic import check_output
 from ..errors import InvalidInputError
 from .lift import (
     _matplotlib,
     _progress,
     add_input_arguments,
-    check_output,
     lift_inputs,
     write_figure,
 )
