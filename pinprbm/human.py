@@ -24,6 +24,7 @@ import numpy as np
 import pinocchio as pin
 
 from .errors import InvalidInputError, NotFoundError
+from .springs import frame_id, joint_id
 
 PACKAGE_DIR = "example-robot-data/robots/human_description"
 URDF_NAME = "robots/human.urdf"
@@ -104,9 +105,7 @@ class HumanModel:
             NotFoundError: no such joint.
 
         """
-        if not self.model.existJointName(name):
-            raise NotFoundError("joint", name, list(self.model.names)[1:], "the human model")
-        return self.model.getJointId(name)
+        return joint_id(self.model, name)
 
     def frame_id(self, name: str) -> int:
         """Return the id of frame ``name`` (body, joint or operational frame).
@@ -115,11 +114,7 @@ class HumanModel:
             NotFoundError: no such frame.
 
         """
-        if not self.model.existFrame(name):
-            raise NotFoundError(
-                "frame", name, [f.name for f in self.model.frames], "the human model"
-            )
-        return self.model.getFrameId(name)
+        return frame_id(self.model, name)
 
     def body_joint(self, body: str) -> int:
         """Return the id of the joint that carries body (URDF link) ``body``."""
