@@ -77,7 +77,9 @@ class Equilibrium:
         stable: Whether `min_eigenvalue` is positive (beyond round-off).
         energy: Potential energy [J].
         free_joints: Names of the free joints, the order of `gradient`.
-        escapes: How often the solver stepped off an unstable stationary point.
+        escapes: How often the solver stepped off an unstable stationary point (or a
+            stationary point of the constraints' violation).
+        history: The residual [N m] of each iterate, first to last.
     """
 
     q: np.ndarray
