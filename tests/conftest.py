@@ -1,5 +1,8 @@
 """Shared fixtures: the bundled stoop lift, its subject and one pipeline run per session."""
 
+import os
+from pathlib import Path
+
 import pytest
 
 from pinprbm.lift.pipeline import LiftOptions, run_lift
@@ -7,6 +10,20 @@ from pinprbm.mocap.bundled import BOX_MASS, BundledTrial
 from pinprbm.mocap.subject import build_subject
 from pinprbm.mocap.trial import load_trial
 from pinprbm.threads import single_blas_thread
+
+REPOSITORY = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="session", autouse=True)
+def checkout_on_pythonpath():
+    """Commands the tests start (``python -m pinprbm``) import the checkout, as the tests do."""
+    before = os.environ.get("PYTHONPATH")
+    os.environ["PYTHONPATH"] = os.pathsep.join(filter(None, [str(REPOSITORY), before]))
+    yield
+    if before is None:
+        del os.environ["PYTHONPATH"]
+    else:
+        os.environ["PYTHONPATH"] = before
 
 
 @pytest.fixture(scope="session", autouse=True)

@@ -18,7 +18,6 @@ tension-only strings.
 from __future__ import annotations
 
 import functools
-import importlib.util
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -48,16 +47,15 @@ DEVICE_OPTIONS = ("lower_pieces", "upper_pieces", "layout", "lower_stiffness_nm_
 def robots_dir() -> Path:
     """Directory of the bundled exoskeleton's URDF and fitting shipped with pinprbm.
 
-    The repository's robots/ folder: installed, it is the package ``pinprbm.robots``
-    (pyproject.toml maps it there); in a source checkout that is not installed, the folder.
+    Installed, the package ``pinprbm.robots`` beside this wing (pyproject.toml maps the
+    repository's robots/ folder there); in a source checkout, installed in editable mode or
+    not, that checkout's robots/ folder, so that the files read are always those beside the
+    code that runs (an editable install's import hook points at whichever checkout was
+    installed, not necessarily this one).
     """
-    try:
-        spec = importlib.util.find_spec("pinprbm.robots")
-    except ModuleNotFoundError:
-        spec = None
-    if spec is not None and spec.origin is not None:
-        return Path(spec.origin).parent
-    return Path(__file__).resolve().parents[2] / "robots"
+    package = Path(__file__).resolve().parents[1]
+    installed = package / "robots"
+    return installed if installed.is_dir() else package.parent / "robots"
 
 
 @dataclass(frozen=True)
