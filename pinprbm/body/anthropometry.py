@@ -57,10 +57,12 @@ class SegmentParameters:
     length: float
 
 
-#: de Leva (1996) Table 4, males. Head is the VERT-CERV (head + neck) variant.
+#: de Leva (1996) Table 4, males. Head is the VERT-CERV (head + neck) variant; the upper trunk
+#: the SUPR-XYPH one (the table's CERV-XYPH row, CM 50.66 % of 242.1 mm, is the same body:
+#: its fractions belong to its own length and landmark).
 DE_LEVA_MALE: dict[str, SegmentParameters] = {
     "head": SegmentParameters("VERT", "CERV", 0.0694, 0.5002, 0.303, 0.315, 0.261, 0.2429),
-    "upper_trunk": SegmentParameters("SUPR", "XYPH", 0.1596, 0.5066, 0.505, 0.320, 0.465, 0.1707),
+    "upper_trunk": SegmentParameters("SUPR", "XYPH", 0.1596, 0.2999, 0.716, 0.454, 0.659, 0.1707),
     "middle_trunk": SegmentParameters("XYPH", "OMPH", 0.1633, 0.4502, 0.482, 0.383, 0.468, 0.2155),
     "lower_trunk": SegmentParameters("OMPH", "MIDH", 0.1117, 0.6115, 0.615, 0.551, 0.587, 0.1457),
     "upper_arm": SegmentParameters("SJC", "EJC", 0.0271, 0.5772, 0.285, 0.269, 0.158, 0.2817),
