@@ -4,7 +4,13 @@ import pytest
 from scipy.signal import butter, filtfilt
 
 from pinprbm.errors import InvalidInputError
-from pinprbm.mocap.filtering import butterworth, derivatives, filter_configurations, lowpass
+from pinprbm.mocap.filtering import (
+    butterworth,
+    derivatives,
+    derivatives_euclidean,
+    filter_configurations,
+    lowpass,
+)
 
 
 @pytest.mark.parametrize("cutoff", [2.0, 6.0, 12.0, 24.0])
@@ -32,6 +38,75 @@ def test_lowpass_keeps_a_slow_sine_and_removes_a_fast_one():
     inner = slice(50, 250)  # away from the ends
     assert np.max(np.abs(lowpass(slow, 100.0, 6.0) - slow)[inner]) < 1e-3
     assert np.max(np.abs(lowpass(fast, 100.0, 6.0))[inner]) < 0.02
+
+
+def _gain(b, a, frequency, rate):
+    """|H(e^jw)| of the filter (b, a) at `frequency` [Hz]."""
+    z = np.exp(-1j * 2 * np.pi * frequency / rate * np.arange(3))
+    return abs(b @ z / (a @ z))
+
+
+@pytest.mark.parametrize(("rate", "cutoff"), [(50.0, 6.0), (100.0, 6.0), (200.0, 40.0)])
+def test_gain_is_one_half_at_the_cut_off(rate, cutoff):
+    """Butterworth's -3 dB: each pass has gain 1/sqrt(2) at the cut-off, both passes 1/2.
+
+    Hand values of the 2nd-order Butterworth with a pre-warped cut-off: |H| = 1/sqrt(2) at the
+    cut-off, 1 at zero frequency and 0 at half the rate. Run forwards and backwards, a steady
+    sine at the cut-off comes out at half its amplitude with no phase shift (the start-up
+    transient, a few tens of samples, is left out).
+    """
+    b, a = butterworth(rate, cutoff)
+    assert _gain(b, a, cutoff, rate) == pytest.approx(1 / np.sqrt(2), abs=1e-12)
+    assert _gain(b, a, 0.0, rate) == pytest.approx(1.0, abs=1e-12)
+    assert _gain(b, a, rate / 2, rate) == pytest.approx(0.0, abs=1e-12)
+    t = np.arange(2000) / rate
+    sine = np.sin(2 * np.pi * cutoff * t + 0.3)
+    inner = slice(500, 1500)
+    np.testing.assert_allclose(lowpass(sine, rate, cutoff)[inner], 0.5 * sine[inner], atol=1e-9)
+
+
+def test_central_differences_of_a_sine_on_a_joint(subject):
+    """A knee swinging as A sin(w t) has the velocity and acceleration of central differences.
+
+    Hand values: the central difference of A sin(w t) over +-h is A w cos(w t) sin(w h)/(w h),
+    the second difference -A w^2 sin(w t) (sin(w h/2)/(w h/2))^2 (0.07 % and 0.03 % below the
+    derivatives at 1 Hz and 50 Hz); the ends are one-sided. Every other joint stays still.
+    """
+    model = subject.human.model
+    rate, amplitude, w = 50.0, 0.4, 2 * np.pi * 1.0
+    h, t = 1 / rate, np.arange(60) / rate
+    knee = model.joints[model.getJointId("left_knee_Z")]
+    q = np.tile(subject.q_static, (t.size, 1))
+    q[:, knee.idx_q] += amplitude * np.sin(w * t)
+    v, a = derivatives(model, q, rate)
+    expected_v = amplitude * w * np.cos(w * t) * np.sin(w * h) / (w * h)
+    expected_a = -amplitude * w**2 * np.sin(w * t) * (np.sin(w * h / 2) / (w * h / 2)) ** 2
+    x = q[:, knee.idx_q]
+    expected_v[0], expected_v[-1] = (x[1] - x[0]) / h, (x[-1] - x[-2]) / h
+    expected_a[0], expected_a[-1] = expected_a[1], expected_a[-2]
+    np.testing.assert_allclose(v[:, knee.idx_v], expected_v, atol=1e-9)
+    np.testing.assert_allclose(a[:, knee.idx_v], expected_a, atol=1e-8)
+    others = np.arange(model.nv) != knee.idx_v
+    assert np.abs(v[:, others]).max() < 1e-12 and np.abs(a[:, others]).max() < 1e-9
+
+
+def test_euclidean_derivatives_of_a_sine():
+    """Velocity and acceleration of a point moving as A sin(w t): central differences by hand.
+
+    The second derivative is the central difference of the first (over +-2h in all):
+    -A w^2 sin(w t) (sin(w h)/(w h))^2 away from the two frames at each end.
+    """
+    rate, amplitude, w = 50.0, 0.25, 2 * np.pi * 0.8
+    h, t = 1 / rate, np.arange(100) / rate
+    x = np.column_stack([amplitude * np.sin(w * t), np.full(t.size, 1.0)])
+    first, second = derivatives_euclidean(x, rate)
+    shrink = np.sin(w * h) / (w * h)
+    inner = slice(2, -2)
+    np.testing.assert_allclose(first[1:-1, 0], (amplitude * w * np.cos(w * t) * shrink)[1:-1],
+                               atol=1e-12)
+    np.testing.assert_allclose(second[inner, 0],
+                               (-amplitude * w**2 * np.sin(w * t) * shrink**2)[inner], atol=1e-10)
+    assert np.abs(first[:, 1]).max() == 0.0 and np.abs(second[:, 1]).max() == 0.0
 
 
 def test_cutoff_at_nyquist_and_short_signals_are_refused():
