@@ -106,21 +106,85 @@ def test_iteration_limit_is_not_called_converged(subject):
 
 
 def test_joint_limits_hold(subject):
-    """Targets that ask for knee hyperextension leave the knee at its limit, not beyond."""
+    """Targets that ask for knee hyperextension put the knee at its limit: the best fit there.
+
+    From a knee bent 0.6 rad, markers of a pose with the left knee 0.5 rad past its limit
+    (and the right one bent) leave the knee exactly at its limit, and every marker where the
+    fit of a model whose knee cannot move from that limit puts it (to 1 um).
+    """
     model = subject.human.model
     knee = model.joints[model.getJointId("left_knee_Z")].idx_q
+    right_knee = model.joints[model.getJointId("right_knee_Z")].idx_q
     q_bad = subject.q_static.copy()
-    q_bad[knee] = -0.5
+    q_bad[knee], q_bad[right_knee] = -0.5, 0.3
     ik = MarkerIK(model, subject.marker_frames)
-    fit = ik.solve_frame(subject.q_static, ik.positions(q_bad), 50)
+    targets = ik.positions(q_bad)
+    start = subject.q_static.copy()
+    start[knee] = 0.6
+    fit = ik.solve_frame(start, targets, 50)
     assert fit.converged
     assert fit.q[knee] == pytest.approx(model.lowerPositionLimit[knee], abs=1e-9)
+    held = model.copy()
+    held.upperPositionLimit[knee] = held.lowerPositionLimit[knee]
+    start[knee] = held.lowerPositionLimit[knee]
+    reference = MarkerIK(held, subject.marker_frames).solve_frame(start, targets, 50)
+    assert reference.converged
+    np.testing.assert_allclose(ik.positions(fit.q), ik.positions(reference.q), atol=1e-6)
 
 
-def test_static_registration_is_exact(subject):
-    """At the static pose the registered markers sit on the static trial's mean markers."""
-    assert subject.static_residual < 1e-6
-    assert 75 < subject.mass < 90
+def test_marker_weights_are_obeyed(subject):
+    """A marker of weight 0 is ignored: displaced 3 cm, the fit still recovers the true pose.
+
+    With weight 1 the same displaced marker pulls the pose away (by 0.07 rad here), so the
+    recovery is the weight's doing.
+    """
+    model = subject.human.model
+    q_true = _perturbed_posture(subject, seed=11)
+    names = subject.marker_names
+    ik = MarkerIK(model, subject.marker_frames)
+    targets = ik.positions(q_true)
+    moved = names.index("LKNE")
+    targets[moved] += [0.0, 0.03, 0.0]
+    weights = np.ones(len(names))
+    weights[moved] = 0.0
+    options = IKOptions(temporal_weight=0.0)
+    fits = [MarkerIK(model, subject.marker_frames, w, options).solve_frame(
+        subject.q_static, targets, 200) for w in (weights, None)]
+    ignored, pulled = (np.abs(pin.difference(model, f.q, q_true)).max() for f in fits)
+    assert fits[0].converged and ignored < 1e-6
+    assert fits[0].distances[moved] == pytest.approx(0.03, abs=1e-6)
+    assert pulled > 0.01
+
+
+#: Plug-in-Gait's segments (Vicon's marker placement guide): the markers a turn of each joint
+#: carries along, every one of them (the left side; the right mirrors it).
+CARRIED = {
+    "left_knee_Z": {"LTIB", "LANK", "LHEE", "LTOE"},
+    "left_hip_Z": {"LTHI", "LKNE", "LTIB", "LANK", "LHEE", "LTOE"},
+    "left_elbow_Z": {"LWRA", "LWRB", "LFIN"},
+    "middle_lumbar_Z": {"LFHD", "LBHD", "RFHD", "RBHD", "C7", "T10", "CLAV", "STRN", "RBAK",
+                        "LSHO", "LUPA", "LELB", "LWRA", "LWRB", "LFIN",
+                        "RSHO", "RUPA", "RELB", "RWRA", "RWRB", "RFIN"},
+}
+
+
+def test_static_registration_is_exact(subject, static_trial):
+    """At the static pose every model marker is on its static trial's mean marker (1 nm)."""
+    mean = np.nanmean(static_trial.markers, axis=0)
+    measured = mean[[static_trial.marker_index(n) for n in subject.marker_names]]
+    positions = MarkerIK(subject.human.model, subject.marker_frames).positions(subject.q_static)
+    np.testing.assert_allclose(positions, measured, atol=1e-9)
+
+
+@pytest.mark.parametrize("joint", list(CARRIED))
+def test_markers_ride_their_plug_in_gait_segments(subject, joint):
+    """Turning a joint moves exactly the markers of Plug-in-Gait's segments beyond it."""
+    model = subject.human.model
+    ik = MarkerIK(model, subject.marker_frames)
+    q = subject.q_static.copy()
+    q[model.joints[model.getJointId(joint)].idx_q] += 0.3
+    moved = np.linalg.norm(ik.positions(q) - ik.positions(subject.q_static), axis=1) > 1e-9
+    assert {n for n, m in zip(subject.marker_names, moved, strict=True) if m} == CARRIED[joint]
 
 
 def test_static_forearms_are_semi_prone(subject):
