@@ -8,25 +8,54 @@ from pinprbm.errors import InvalidInputError
 from pinprbm.lift.export import table, write_loads
 
 
-def test_csv_columns(lift_result, tmp_path):
-    """The CSV has time, one moment column per human DoF, then the L5/S1 and pelvis columns."""
-    path = write_loads(lift_result, tmp_path / "loads.csv")
-    header = path.read_text().splitlines()[0].split(",")
-    assert header[0] == "time"
-    assert header[1 : 1 + 36] == [f"{j}_moment" for j in lift_result.joint_names]
-    assert "middle_lumbar_Z_moment" in header and "l5s1_compression_N" in header
-    assert "l5s1_extension_Nm" in header and "pelvis_residual_mz_Nm" in header
-    values = np.loadtxt(path, delimiter=",", skiprows=1)
-    assert values.shape == (181, len(header))
-    np.testing.assert_allclose(
-        values[:, header.index("l5s1_extension_Nm")],
-        -values[:, header.index("middle_lumbar_Z_moment")],
-        atol=1e-3,
-    )
+def _named_columns(result):
+    """Each column of the table by name, straight from the result's arrays (module doc)."""
+    columns = {"time": result.time}
+    columns.update({f"{j}_moment": result.moment(j) for j in result.joint_names})
+    for i, name in enumerate(("shear_anterior_N", "compression_N", "shear_right_N")):
+        columns[f"l5s1_{name}"] = result.l5s1_force[:, i]
+    for i, axis in enumerate("xyz"):
+        columns[f"l5s1_moment_{axis}_Nm"] = result.l5s1_moment[:, i]
+    columns["l5s1_extension_Nm"] = result.l5s1_extension
+    columns["l5s1_extension_bottom_up_Nm"] = result.l5s1_extension_bottom_up
+    for i, name in enumerate(("fx_N", "fy_N", "fz_N", "mx_Nm", "my_Nm", "mz_Nm")):
+        columns[f"pelvis_residual_{name}"] = result.pelvis_residual[:, i]
+    columns["marker_mean_m"], columns["marker_max_m"] = result.marker_mean, result.marker_max
+    columns["ik_converged"] = result.converged.astype(float)
+    return columns
 
 
-def test_sto_header(lift_result, tmp_path):
-    """The .sto file has the OpenSim header and tab-separated columns."""
+def _check_rows(header, values, result):
+    """Every column of the rows read back holds the result's array of its name (6 digits)."""
+    expected = _named_columns(result)
+    assert header == list(expected)
+    assert values.shape == (result.time.size, len(header))
+    for i, name in enumerate(header):
+        np.testing.assert_allclose(values[:, i], expected[name], rtol=1e-5, atol=1e-9,
+                                   err_msg=name)
+
+
+def test_csv_rows_hold_the_named_columns(lift_result, tmp_path):
+    """The CSV's header names the columns and every data row holds their values, comma-separated.
+
+    time, one moment per human DoF, the L5/S1 force and moment in the lumbar frame (anterior
+    shear, compression, right shear), the extension moments, the pelvis residual, the marker
+    fit: each parsed back and compared with the result's array it names.
+    """
+    lines = write_loads(lift_result, tmp_path / "loads.csv").read_text().splitlines()
+    header = lines[0].split(",")
+    values = np.array([[float(x) for x in line.split(",")] for line in lines[1:]])
+    _check_rows(header, values, lift_result)
+    np.testing.assert_allclose(values[:, header.index("l5s1_extension_Nm")],
+                               -values[:, header.index("middle_lumbar_Z_moment")], atol=1e-3)
+
+
+def test_sto_header_and_tab_separated_rows(lift_result, tmp_path):
+    """The .sto file has OpenSim's header, then the column names and the rows, tab-separated.
+
+    OpenSim's Storage format: name, version=1, nRows, nColumns, inDegrees, endheader; every
+    following line is split on tabs only (a comma in a row is not a separator there).
+    """
     path = write_loads(lift_result, tmp_path / "loads.sto")
     lines = path.read_text().splitlines()
     names, data = table(lift_result)
@@ -38,7 +67,10 @@ def test_sto_header(lift_result, tmp_path):
         "inDegrees=no",
         "endheader",
     ]
-    assert lines[6].split("\t") == names and len(lines) == 7 + data.shape[0]
+    assert len(lines) == 7 + data.shape[0]
+    header = lines[6].split("\t")
+    values = np.array([[float(x) for x in line.split("\t")] for line in lines[7:]])
+    _check_rows(header, values, lift_result)
 
 
 def test_failed_write_leaves_nothing(lift_result, tmp_path):
