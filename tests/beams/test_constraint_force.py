@@ -38,15 +38,8 @@ def test_final_force_is_the_equilibrium_of_a_k_e_spring(joint_stiffness, target)
     beam = Cantilever(BeamProperties.from_joint_stiffness(0.8, 0.08, joint_stiffness), 10)
     gain = 1e4
     result = solve_constraint_force(beam, target, gain=gain, ramp=10, steps=20)
-    start = {"q": solve_tip_load(beam, target).equilibrium.q}
-
-    def mismatch(tip):
-        held = solve_tip_load(beam, tip, q0=start["q"])
-        start["q"] = held.equilibrium.q
-        return held.force / gain - (target - tip)
-
-    tip = fsolve(mismatch, target, xtol=1e-12)
-    reference = gain * (target - tip)
+    reference = _spring_equilibrium(beam, target, gain)
+    tip = target - reference / gain
     assert np.linalg.norm(result.force - reference) < 0.01 * np.linalg.norm(reference)
     assert result.tip == pytest.approx(tip, abs=1e-6)
     assert result.tip_error_m == pytest.approx(np.linalg.norm(reference) / gain, rel=0.01)
@@ -74,17 +67,40 @@ def force_errors(true, found):
     return abs(np.linalg.norm(found) / np.linalg.norm(true) - 1.0), abs(math.degrees(turn))
 
 
-def test_p_controller_error_is_larger_than_the_exact_methods():
-    """Appendix C: the P-controller's force is further from the true force than the exact one."""
-    controller_beam, exact_beam = Cantilever(BEAM, 10), Cantilever(BEAM, 40)
-    for magnitude in range(10, 101, 10):
-        true = magnitude * DOWN_45
-        tip = solve_elastica(0.8, BEAM.ei, true).tip()
-        controller = solve_constraint_force(controller_beam, tip, 1e4, 10, 20).force
-        size, turn = force_errors(true, controller)
-        size_exact, turn_exact = force_errors(true, solve_tip_load(exact_beam, tip).force)
-        assert size > max(0.1, size_exact)
-        assert turn > turn_exact
+def _spring_equilibrium(beam, target, gain):
+    """The tip p at which the held tip's force F(p) (exact inverse) equals k_e (target - p)."""
+    start = {"q": solve_tip_load(beam, target).equilibrium.q}
+
+    def mismatch(tip):
+        held = solve_tip_load(beam, tip, q0=start["q"])
+        start["q"] = held.equilibrium.q
+        return held.force / gain - (target - tip)
+
+    tip = fsolve(mismatch, target, xtol=1e-12)
+    return gain * (target - tip)
+
+
+@pytest.mark.parametrize("magnitude", [10.0, 50.0, 100.0])
+def test_p_controller_falls_43_to_57_percent_short(magnitude):
+    """Appendix C: the P-controller's force is 43-57 % short of the true one, the exact one's not.
+
+    The true force (45 degrees down) bends the exact elastica; from its tip the controller
+    (10 pieces, k_e = 1e4 N/m, ramp 10, 20 steps) ends where its k_e spring balances the beam,
+    |F| / k_e short of the target: its force is that spring equilibrium's (computed here with
+    the exact inverse, within 1 %), whose shortfall the README reports as 43-57 % over 10-100 N
+    (regression pin of that figure: no published value exists for this reading of the
+    study's example). The exact method on 80 pieces recovers the true force within its own
+    error, 1 % and 0.5 degrees (tests/beams/test_inverse.py, against the elastica).
+    """
+    true = magnitude * DOWN_45
+    tip = solve_elastica(0.8, BEAM.ei, true).tip()
+    controller = solve_constraint_force(Cantilever(BEAM, 10), tip, 1e4, 10, 20).force
+    reference = _spring_equilibrium(Cantilever(BEAM, 10), tip, 1e4)
+    assert np.linalg.norm(controller - reference) < 0.01 * np.linalg.norm(reference)
+    size, _ = force_errors(true, controller)
+    assert 0.425 <= size <= 0.575
+    size_exact, turn_exact = force_errors(true, solve_tip_load(Cantilever(BEAM, 80), tip).force)
+    assert size_exact < 0.01 and turn_exact < 0.5
 
 
 def test_bad_controller_settings_are_refused():

@@ -29,7 +29,12 @@ def test_inverse_json_recovers_a_forward_force(capsys):
     assert payload["force"] == pytest.approx([10.0, -40.0], rel=1e-6)
     assert payload["tip"] == pytest.approx(bent.tip.tolist(), abs=1e-9)
     assert payload["tip_error_m"] < 1e-9
-    assert payload["condition_number"] > 1.0
+    # The tip stiffness's condition number, from central differences of forward solves.
+    step, beam = 1e-3, Cantilever(BEAM, 10)
+    compliance = np.column_stack([
+        (beam.solve(np.array([10.0, -40.0]) + step * e).tip
+         - beam.solve(np.array([10.0, -40.0]) - step * e).tip) / (2 * step) for e in np.eye(2)])
+    assert payload["condition_number"] == pytest.approx(np.linalg.cond(compliance), rel=1e-4)
     assert set(payload["force_change_per_mm_n"]) == {"largest", "tangent", "normal"}
     assert payload["moment"] is None
     assert payload["iterations"] >= 1

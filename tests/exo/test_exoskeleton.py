@@ -119,10 +119,18 @@ def test_continuation_avoids_forward_branch(solved):
 
 
 def test_warm_start_from_previous_posture(human, solved):
-    """Starting from the standing equilibrium gives the stoop's equilibrium in few iterations."""
+    """Started from the standing equilibrium, the stoop's is found in a fraction of the steps.
+
+    The same equilibrium as from the unloaded exoskeleton, without the continuation, in under
+    half the SQP iterations of the continuation and the final solve together (6 against 28).
+    """
     solver, results = solved
+    cold = results["stoop"]
     warm = solver.solve(posture(human, "stoop"), previous=results["standing"])
-    assert warm.q == pytest.approx(results["stoop"].q, abs=1e-6)
+    assert warm.q == pytest.approx(cold.q, abs=1e-6)
+    assert warm.continuation_iterations == 0 and cold.continuation_iterations > 0
+    assert warm.equilibrium.iterations < \
+        (cold.continuation_iterations + cold.equilibrium.iterations) / 2
 
 
 def test_bushing_feet_approach_hard_feet(human, solved):

@@ -17,6 +17,7 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import fsolve
 
 from pinprbm.beams.prbm import BeamProperties, add_prbm
+from pinprbm.body.human import URDF_NAME, human_description_dir
 from pinprbm.exo.generate import Discretisation, fitting_text, urdf_text, write_device
 from pinprbm.exo.urdf import read_device
 
@@ -33,13 +34,8 @@ INTERFACE = [f"exo_pelvis_interface_{s}" for s in ("tx", "ty", "tz", "sagittal",
 
 
 def _human_urdf() -> Path:
-    """Return the path of example-robot-data's human URDF."""
-    for parent in Path(pin.__file__).resolve().parents:
-        candidate = (parent / "cmeel.prefix" / "share" / "example-robot-data" / "robots"
-                     / "human_description" / "robots" / "human.urdf")
-        if candidate.exists():
-            return candidate
-    pytest.skip("example-robot-data human_description not found")
+    """Return the path of example-robot-data's human URDF (a dependency: missing, it fails)."""
+    return human_description_dir() / URDF_NAME
 
 
 def gazebo_rates(text: str) -> dict[str, tuple[float, float]]:

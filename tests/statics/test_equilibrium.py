@@ -3,6 +3,8 @@
 import numpy as np
 import pinocchio as pin
 import pytest
+from scipy.optimize import brentq
+from scipy.special import ellipe, ellipk
 
 from pinprbm.beams.cantilever import Cantilever
 from pinprbm.beams.prbm import BeamProperties
@@ -106,7 +108,18 @@ def test_solver_leaves_unstable_equilibrium_for_buckled_stable_one():
     result = beam.solve([-2.0 * critical, 0.0])
     assert result.equilibrium.escapes >= 1
     assert result.equilibrium.stable
-    assert abs(result.tip[1]) > 0.2
+    # The buckled elastica at twice the critical load (the cantilever column's large
+    # deflections, Timoshenko & Gere 1961, Theory of Elastic Stability, ch. 2):
+    # K(k) = L sqrt(P / EI) = pi / sqrt(2) gives k, then the tip is 2 k / K(k) L to the side
+    # (0.7970 L) and (2 E(k) / K(k) - 1) L ahead of the clamp (0.0709 L). Either side is an
+    # equilibrium of the symmetric problem. The 10-piece PRBM is within its error of the
+    # elastica near axial compression, 0.6 % of L (README).
+    m = brentq(lambda m: ellipk(m) - np.pi / np.sqrt(2.0), 0.01, 0.999)
+    lateral = 2.0 * np.sqrt(m) / ellipk(m) * BEAM.length
+    ahead = (2.0 * ellipe(m) / ellipk(m) - 1.0) * BEAM.length
+    assert lateral == pytest.approx(0.7970 * BEAM.length, abs=1e-4 * BEAM.length)
+    assert abs(result.tip[1]) == pytest.approx(lateral, abs=0.006 * BEAM.length)
+    assert result.tip[0] == pytest.approx(ahead, abs=0.006 * BEAM.length)
 
 
 def test_not_converged_carries_last_iterate():
