@@ -26,7 +26,14 @@ free-flyer force) and splits it between the feet:
   about the vertical (up to about 12 N m from the lean), which no plate file of the data set
   holds, stays in the truth: it is the one part of the answer the files cannot carry.
 
-The known answer is ``pin.rnea`` with the true motion and these wrenches. The files: a static
+With an exoskeleton (``exoskeleton=`` an :class:`~pinprbm.exo.equilibrium.ExoskeletonSolver`),
+its equilibrium at each true posture, warm-started frame to frame, puts its interface wrenches
+(pelvis, feet, gloves, each at its point) and the foot hardware's weight on the human: they
+are in the answer, and the ground forces are those that balance them, as plates under a
+person wearing it would record.
+
+The known answer is ``pin.rnea`` with the true motion and these wrenches, turned into the
+joints' forces here (:func:`_rnea`), not by the pipeline's own code. The files: a static
 trial (the static pose, 1 s) with its plates, and the motion's C3D (markers with seeded noise),
 force CSV (box plate zeroed with the box on it, as in the data set, and placed between the feet
 plates so that roles cannot come from the file order) and box CSV.
@@ -34,7 +41,7 @@ plates so that roles cannot come from the file order) and box CSV.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import ezc3d
@@ -126,6 +133,8 @@ class SyntheticTrial:
         box_mass: True box mass [kg].
         feet: ``"per_foot"`` or ``"both"``.
         free_moment: (frames,) vertical free moment of the ground that no plate file holds [N m].
+        interfaces: With an exoskeleton, its true wrench on the human per interface,
+            (frames, 6) [N, N m], world axes, moment about the interface point; else empty.
     """
 
     c3d: Path
@@ -146,6 +155,7 @@ class SyntheticTrial:
     box_mass: float
     feet: str
     free_moment: np.ndarray
+    interfaces: dict = field(default_factory=dict)
 
 
 def _feet_frame(human, data):
@@ -248,13 +258,52 @@ def _box(subject, q: np.ndarray, v: np.ndarray, a: np.ndarray, time: np.ndarray)
     return centre, load
 
 
-def _ground_wrench(human, data, q, v, a, hand_wrenches):
+def _rnea(human, data, q, v, a, loads) -> np.ndarray:
+    """``pin.rnea`` with world wrenches: the truth's own bookkeeping, apart from pinprbm.lift's.
+
+    Each load is ``(frame, [f, m], point)``: force [N] and moment [N m] in world axes, the
+    moment about the world point (None: about the frame's origin); it acts on the frame's
+    parent joint, turned into that joint's local frame at its origin.
+    """
+    model = human.model
+    pin.framesForwardKinematics(model, data, q)
+    fext = pin.StdVec_Force()
+    for _ in range(model.njoints):
+        fext.append(pin.Force.Zero())
+    for frame, wrench, point in loads:
+        fid = human.frame_id(frame)
+        joint = model.frames[fid].parentJoint
+        at = data.oMf[fid].translation if point is None else point
+        about_origin = pin.Force(wrench[:3], wrench[3:] + np.cross(at, wrench[:3]))
+        fext[joint] = fext[joint] + data.oMi[joint].actInv(about_origin)
+    return pin.rnea(model, data, q, v, a, fext).copy()
+
+
+def _ground_wrench(human, data, q, v, a, loads):
     """Force [N] and moment about the world origin [N m] the ground must supply."""
-    out = rnea_frame(human, data, q, v, a, hand_wrenches)
+    tau = _rnea(human, data, q, v, a, loads)
     root = data.oMi[1]
-    force = root.rotation @ out.tau[:3]
-    moment = root.rotation @ out.tau[3:6] + np.cross(root.translation, force)
+    force = root.rotation @ tau[:3]
+    moment = root.rotation @ tau[3:6] + np.cross(root.translation, force)
     return force, moment
+
+
+def _exoskeleton_loads(solver, q, previous, before):
+    """The exoskeleton's equilibrium at q and its loads on the human (the documented model).
+
+    Each interface's wrench at its point (world axes), and the hardware's weight at its centre
+    of mass on its human frame; solved to the solver's own tolerance, warm-started.
+    """
+    result = solver.solve(q, previous, before)
+    assembly = solver.assembly
+    ev = result.equilibrium.evaluation
+    loads = [(i.human_frame, result.interfaces[i.name],
+              ev.placement(i.point.frame).translation.copy()) for i in assembly.interfaces]
+    for hardware in assembly.fitting.hardware:
+        weight = hardware.mass * assembly.model.gravity.linear
+        centre = ev.placement(hardware.human_frame).act(np.array(hardware.com))
+        loads.append((hardware.human_frame, np.r_[weight, 0.0, 0.0, 0.0], centre))
+    return result, loads
 
 
 def _cop(force, moment, floor):
@@ -296,7 +345,7 @@ def _split_lever(force, moment, left, right, floor):
 
 
 def make_synthetic_trial(subject, q_deep: np.ndarray, directory, feet: str = "per_foot",
-                         noise: float = 0.001, seed: int = 0) -> SyntheticTrial:
+                         noise: float = 0.001, seed: int = 0, exoskeleton=None) -> SyntheticTrial:
     """Generate the trial, write its files into `directory` and return them with the answer.
 
     Args:
@@ -306,6 +355,9 @@ def make_synthetic_trial(subject, q_deep: np.ndarray, directory, feet: str = "pe
         feet: ``"per_foot"`` (one plate per foot) or ``"both"`` (one plate under both feet).
         noise: Standard deviation of the marker noise [m].
         seed: Seed of the noise.
+        exoskeleton: An :class:`~pinprbm.exo.equilibrium.ExoskeletonSolver` on the subject's
+            model, worn through the trial (its equilibrium at the true posture, its interface
+            wrenches and hardware in the truth and so in the ground forces), or None.
 
     """
     directory = Path(directory)
@@ -328,33 +380,42 @@ def make_synthetic_trial(subject, q_deep: np.ndarray, directory, feet: str = "pe
     residual_without_v = np.empty(n)
     free = np.zeros(n)
     lumbar = 6 + names.index("middle_lumbar_Z")
+    interfaces = {}
+    solved = []
     for k in range(n):
         pin.framesForwardKinematics(model, data, q[k])
-        hands = [ExternalWrench(HAND_FRAMES[0], np.r_[BOX_LEFT_SHARE * hand_load[k], 0, 0, 0]),
-                 ExternalWrench(HAND_FRAMES[1],
-                                np.r_[(1 - BOX_LEFT_SHARE) * hand_load[k], 0, 0, 0])]
-        force, moment = _ground_wrench(human, data, q[k], v[k], a[k], hands)
+        loads = [(HAND_FRAMES[0], np.r_[BOX_LEFT_SHARE * hand_load[k], 0, 0, 0], None),
+                 (HAND_FRAMES[1], np.r_[(1 - BOX_LEFT_SHARE) * hand_load[k], 0, 0, 0], None)]
+        if exoskeleton is not None:
+            previous = solved[-1] if solved else None
+            result, exo = _exoskeleton_loads(exoskeleton, q[k], previous, solved[-4:-1])
+            solved.append(result)
+            loads += exo
+            for name, wrench in result.interfaces.items():
+                interfaces.setdefault(name, np.empty((n, 6)))[k] = wrench
+        force, moment = _ground_wrench(human, data, q[k], v[k], a[k], loads)
+        pin.framesForwardKinematics(model, data, q[k])
         left = data.oMf[human.frame_id("left_sole")].translation.copy()
         right = data.oMf[human.frame_id("right_sole")].translation.copy()
         if feet == "per_foot":
             (f_l, p_l), (f_r, p_r) = _split_per_foot(force, moment, left, right, floor)
-            ground = [ExternalWrench("left_foot", np.r_[f_l, 0, 0, 0], p_l),
-                      ExternalWrench("right_foot", np.r_[f_r, 0, 0, 0], p_r)]
+            ground = [("left_foot", np.r_[f_l, 0, 0, 0], p_l),
+                      ("right_foot", np.r_[f_r, 0, 0, 0], p_r)]
             plates["left"][k] = np.r_[f_l, p_l]
             plates["right"][k] = np.r_[f_r, p_r]
         else:
             share, cop, p_l, p_r, free[k] = _split_lever(force, moment, left, right, floor)
-            ground = [ExternalWrench("left_foot", np.r_[share * force, 0, 0, share * free[k]],
-                                     p_l),
-                      ExternalWrench("right_foot",
-                                     np.r_[(1 - share) * force, 0, 0, (1 - share) * free[k]],
-                                     p_r)]
+            ground = [("left_foot", np.r_[share * force, 0, 0, share * free[k]], p_l),
+                      ("right_foot", np.r_[(1 - share) * force, 0, 0, (1 - share) * free[k]],
+                       p_r)]
             plates["both"][k] = np.r_[force, cop]
-        truth = rnea_frame(human, data, q[k], v[k], a[k], hands + ground)
-        assert np.abs(truth.residual).max() < 1e-6, truth.residual  # the answer balances
-        moments[k] = truth.tau[6:]
-        l5s1[k] = -truth.tau[lumbar]
-        still = rnea_frame(human, data, q[k], np.zeros(model.nv), a[k], hands + ground)
+        tau = _rnea(human, data, q[k], v[k], a[k], loads + ground)
+        assert np.abs(tau[:6]).max() < 1e-6, tau[:6]  # the answer balances: no residual
+        moments[k] = tau[6:]
+        l5s1[k] = -tau[lumbar]
+        # What a pipeline without the velocity terms would make of the same loads.
+        wrenches = [ExternalWrench(f, w, p) for f, w, p in loads + ground]
+        still = rnea_frame(human, data, q[k], np.zeros(model.nv), a[k], wrenches)
         without_v[k] = still.tau[6:]
         bottom_up_without_v[k] = still.lumbar_bottom_up[5]
         residual_without_v[k] = np.linalg.norm(still.residual[:3])
@@ -370,7 +431,8 @@ def make_synthetic_trial(subject, q_deep: np.ndarray, directory, feet: str = "pe
     box_plate[:, 5] = floor
     order = [plates["right"], box_plate, plates["left"]] if feet == "per_foot" else \
         [plates["both"], box_plate]
-    paths = {name: directory / f"synthetic_{feet}_{name}" for name in
+    stem = f"synthetic_{feet}" + ("_exo" if exoskeleton is not None else "")
+    paths = {name: directory / f"{stem}_{name}" for name in
              ("lift.c3d", "lift_forces.csv", "lift_box.csv", "static.c3d", "static_forces.csv")}
     write_c3d(paths["lift.c3d"], subject.marker_names, markers)
     write_csv(paths["lift_forces.csv"], time, order)
@@ -379,7 +441,7 @@ def make_synthetic_trial(subject, q_deep: np.ndarray, directory, feet: str = "pe
     return SyntheticTrial(paths["lift.c3d"], paths["lift_forces.csv"], paths["lift_box.csv"],
                           paths["static.c3d"], paths["static_forces.csv"], time, q, v, a,
                           moments, l5s1, names, moments - without_v, l5s1 - bottom_up_without_v,
-                          residual_without_v, BOX_MASS, feet, free)
+                          residual_without_v, BOX_MASS, feet, free, interfaces)
 
 
 def _markers(subject, data, q):

@@ -76,3 +76,32 @@ def test_interface_wrenches_reach_the_dynamics(exo_lift, lift_result, subject):
         change += np.cross(point - lumbar.translation, force) @ axis
     difference = result.moment("middle_lumbar_Z")[k] - lift_result.moment("middle_lumbar_Z")[k]
     assert difference == pytest.approx(-change, rel=1e-6, abs=1e-6)
+
+
+def test_every_interface_and_the_hardware_reach_the_pelvis_balance(exo_lift, lift_result):
+    """The pelvis residual changes by minus all the exoskeleton's loads on the human, exactly.
+
+    Same motion, same ground: the free flyer's wrench must make up for every added load. So
+    the residual (world axes, moment about the pelvis origin) changes by minus the sum of
+    the five interface wrenches, each at its interface point, and of the foot hardware's
+    weight (0.3 kg each) at its centre of mass, frame by frame.
+    """
+    exoskeleton, result = exo_lift
+    assembly = exoskeleton.assembly
+    gravity = assembly.model.gravity.linear
+    for k in range(0, result.time.size, 10):
+        solved = exoskeleton.results[k]
+        ev = solved.equilibrium.evaluation
+        origin = result.q[k, :3]
+        total = np.zeros(6)
+        for interface in assembly.interfaces:
+            wrench = solved.interfaces[interface.name]
+            point = ev.placement(interface.point.frame).translation
+            total += np.r_[wrench[:3], wrench[3:] + np.cross(point - origin, wrench[:3])]
+        for hardware in assembly.fitting.hardware:
+            weight = hardware.mass * gravity
+            centre = ev.placement(hardware.human_frame).act(np.array(hardware.com))
+            total += np.r_[weight, np.cross(centre - origin, weight)]
+        change = result.pelvis_residual[k] - lift_result.pelvis_residual[k]
+        np.testing.assert_allclose(change, -total, atol=1e-6)
+    assert sum(h.mass for h in assembly.fitting.hardware) == pytest.approx(0.6)

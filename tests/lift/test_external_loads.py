@@ -234,3 +234,25 @@ def test_box_load_with_a_plate_is_its_reading_less_m_a():
     tolerance = BOX_MASS * (_method_error(accel) + 0.012 * GRAVITY)
     assert np.abs(loads.hand_force - expected).max() <= tolerance
     assert loads.left_share == pytest.approx(0.75, abs=1e-9)
+
+
+def test_feet_forces_are_low_passed_at_the_cut_off(static_trial):
+    """A 10 Hz wobble of a plate's force comes out of the 6 Hz low-pass at 8.1 % of its size.
+
+    Hand value of the zero-lag 2nd-order Butterworth at 50 Hz: 1 / (1 + (tan(pi 10/50) /
+    tan(pi 6/50))^4) = 0.0810 (the same filter and cut-off as the kinematics, Kristianslund
+    et al. 2012); its COP, a first moment over the force, keeps its steady place.
+    """
+    trial = static_trial.slice(0, static_trial.n_frames)
+    t = trial.time - trial.time[0]
+    plate = trial.plates[0]
+    force = np.tile([5.0, -3.0, 400.0], (t.size, 1))
+    force[:, 2] += 50.0 * np.sin(2 * np.pi * 10.0 * t)
+    cop = np.tile([0.1, 0.12, 0.0], (t.size, 1))
+    trial.plates[0] = ForcePlate(plate.name, force, cop)
+    loads = trial_loads(trial, [FeetPlate(plate.name, "left")], None, 0.0, 6.0)
+    gain = 1 / (1 + (np.tan(np.pi * 10 / 50) / np.tan(np.pi * 6 / 50)) ** 4)
+    inner = slice(20, -20)  # away from the filter's start-up at the ends
+    expected = 400.0 + gain * 50.0 * np.sin(2 * np.pi * 10.0 * t)
+    np.testing.assert_allclose(loads.feet_force[inner, 0, 2], expected[inner], atol=0.05)
+    np.testing.assert_allclose(loads.feet_cop[inner, 0], cop[inner], atol=1e-3)

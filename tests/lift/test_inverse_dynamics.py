@@ -39,6 +39,42 @@ def test_static_lumbar_moment_is_upper_body_weight(subject):
     assert out.lumbar[5] > 20.0  # extension, tens of N m for a 0.6 rad lean
 
 
+def test_bottom_up_lumbar_wrench_is_the_lower_body_balance(subject):
+    """Standing on a ground force that does not balance the body, bottom-up sees only below L5/S1.
+
+    Still, the lower body (pelvis and legs) is in equilibrium under the ground force, its own
+    weight and what the upper body applies through L5/S1: so the wrench the pelvis applies to
+    the upper body is the ground force plus the lower body's weight, with their moment about
+    the lumbar joint, whatever the upper body does; the top-down one is the upper body's
+    weight's (by hand, below) and the two differ by the unbalanced part, the residual.
+    """
+    human = subject.human
+    model, data = human.model, human.model.createData()
+    q = subject.q_static.copy()
+    q[7 + 6] = 0.6  # a trunk leant forward: the two estimates differ by more than a sign
+    zero = np.zeros(model.nv)
+    ground_point = np.array([0.05, 0.02, 0.0])
+    ground = np.array([15.0, -4.0, 700.0])  # short of the weight: not in balance
+    out = rnea_frame(human, data, q, zero, zero,
+                     [ExternalWrench("left_foot", np.r_[ground, 0, 0, 0], ground_point)])
+    lumbar = human.joint_id("middle_lumbar_X")
+    upper = set(_upper_body_joints(model, lumbar))
+    pin.forwardKinematics(model, data, q)
+    p = data.oMi[lumbar].translation
+    force = ground.copy()
+    moment = np.cross(ground_point - p, ground)
+    for j in range(1, model.njoints):
+        if j in upper:
+            continue
+        inertia = model.inertias[j]
+        com = data.oMi[j].act(inertia.lever)
+        force += inertia.mass * GRAVITY
+        moment += np.cross(com - p, inertia.mass * GRAVITY)
+    R = data.oMi[lumbar].rotation
+    np.testing.assert_allclose(out.lumbar_bottom_up, np.r_[R.T @ force, R.T @ moment], atol=1e-8)
+    assert np.abs(out.lumbar_bottom_up - out.lumbar).max() > 10.0
+
+
 def test_pelvis_residual_vanishes_when_ground_balances(subject):
     """Standing on a ground force equal to the weight under the COM, the pelvis residual is zero."""
     human = subject.human

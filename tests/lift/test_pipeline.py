@@ -6,6 +6,7 @@ from pinprbm.lift.external_loads import trial_loads
 from pinprbm.lift.inverse_dynamics import ExternalWrench
 from pinprbm.lift.pipeline import ExoFrameResult, Exoskeleton, LiftOptions, run_lift
 from pinprbm.mocap.bundled import BOX_MASS, published_l5s1
+from pinprbm.mocap.filtering import lowpass
 
 
 def _closer_published(result):
@@ -54,6 +55,13 @@ def test_ankle_peaks_match_authors(lift_result):
 def test_pelvis_residual_is_small(lift_result):
     """The pelvis residual stays small against the body weight (about 800 N)."""
     assert np.max(np.linalg.norm(lift_result.pelvis_residual[:, :3], axis=1)) < 60.0
+
+
+def test_forces_are_filtered_at_the_kinematics_cut_off(lift_result, stoop_trial):
+    """The run's ground force is the plate's low-passed at the run's cut-off (6 Hz), no other."""
+    feet = next(p for p in stoop_trial.plates if p.name == "plate2")
+    expected = lowpass(feet.force, stoop_trial.rate, lift_result.options.cutoff)
+    np.testing.assert_allclose(lift_result.loads.feet_force[:, 0], expected, atol=1e-9)
 
 
 class PushOnPelvis:
