@@ -105,3 +105,20 @@ def test_every_interface_and_the_hardware_reach_the_pelvis_balance(exo_lift, lif
         change = result.pelvis_residual[k] - lift_result.pelvis_residual[k]
         np.testing.assert_allclose(change, -total, atol=1e-6)
     assert sum(h.mass for h in assembly.fitting.hardware) == pytest.approx(0.6)
+
+
+def test_exoskeleton_weighs_on_the_pelvis_balance(exo_lift, lift_result, subject):
+    """Worn, the device adds its weight to the residual force, no more: it touches only the human.
+
+    In static equilibrium the loads the exoskeleton puts on the human (its interfaces) add up
+    to the weight of its free parts; with the foot hardware's weight, carried by the feet, it
+    is the whole mass the assembly adds to the human (3.04 kg). So the pelvis residual force
+    rises by that weight, upwards, in every frame (to the trial's solver tolerance).
+    """
+    exoskeleton, result = exo_lift
+    assembly = exoskeleton.assembly
+    mass = pin.computeTotalMass(assembly.model) - pin.computeTotalMass(subject.human.model)
+    assert mass == pytest.approx(assembly.mass(), abs=1e-9)
+    change = result.pelvis_residual[:, :3] - lift_result.pelvis_residual[:, :3]
+    weight = -mass * assembly.model.gravity.linear
+    np.testing.assert_allclose(change, np.tile(weight, (change.shape[0], 1)), atol=1e-2)

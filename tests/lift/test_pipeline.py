@@ -8,25 +8,51 @@ from pinprbm.lift.pipeline import ExoFrameResult, Exoskeleton, LiftOptions, run_
 from pinprbm.mocap.bundled import BOX_MASS, published_l5s1
 from pinprbm.mocap.filtering import lowpass
 
+#: Published L5/S1 extension peak of stoop1 (bottom-up) [N m] and its time [s]: the data set's
+#: stoop1_l5s1Bu.csv (Millard, Sreenivasa & Mombaur 2017, Front. Robot. AI 4:41).
+PUBLISHED_PEAK, PUBLISHED_TIME = 207.21, 2.28
+#: The authors' 2-D inverse dynamics (the data set's README): peak per hip and per knee [N m].
+AUTHORS_HIP, AUTHORS_KNEE = 130.0, 26.0
 
-def _closer_published(result):
-    t = result.time - result.time[0]
-    curves = {k: np.interp(t, tp, m) for k, (tp, m) in published_l5s1().items()}
-    r = {k: np.corrcoef(result.l5s1_extension, m)[0, 1] for k, m in curves.items()}
-    return max(r.items(), key=lambda kv: kv[1])
+
+def _own_disagreement(result):
+    """Largest difference of the top-down and bottom-up L5/S1 moments [N m]: the method's error.
+
+    Both estimate the same moment from different data (hands and upper body; plates and lower
+    body), so their difference bounds what the model and the data make wrong.
+    """
+    return float(np.max(np.abs(result.l5s1_extension - result.l5s1_extension_bottom_up)))
 
 
 def test_peak_l5s1_extension_matches_published(lift_result):
-    """Peak L5/S1 extension moment is within 10 % of the published 207 N m, at 2.28 s +- 0.2 s."""
-    k = int(np.argmax(lift_result.l5s1_extension))
-    assert abs(lift_result.l5s1_extension[k] - 207.0) <= 0.1 * 207.0
-    assert abs(lift_result.time[k] - lift_result.time[0] - 2.28) <= 0.2
+    """Both peak L5/S1 estimates are within the method's own error of the published 207 N m.
+
+    The tolerance is the largest top-down/bottom-up disagreement of the run (16 N m), not a
+    band around today's value; both peaks fall on the published curve's peak sample (2.28 s,
+    one frame of 0.02 s).
+    """
+    tolerance = _own_disagreement(lift_result)
+    t = lift_result.time - lift_result.time[0]
+    for moment in (lift_result.l5s1_extension, lift_result.l5s1_extension_bottom_up):
+        k = int(np.argmax(moment))
+        assert abs(moment[k] - PUBLISHED_PEAK) <= tolerance, (moment[k], tolerance)
+        assert abs(t[k] - PUBLISHED_TIME) <= t[1] - t[0]
 
 
-def test_l5s1_curve_correlates_with_closer_published(lift_result):
-    """The L5/S1 curve correlates with the closer published curve at r >= 0.95."""
-    name, r = _closer_published(lift_result)
-    assert r >= 0.95, (name, r)
+def test_l5s1_curve_follows_the_published_bottom_up_curve(lift_result):
+    """The bottom-up curve is as close to the published one as the authors' two curves are.
+
+    RMS difference over the trial, in N m (a correlation would ignore the scale): at most the
+    RMS difference of the published top-down and bottom-up curves once the box is held (from
+    2.1 s: before, the published top-down curve loads the hands with the box throughout, see
+    the data set's README), 4.0 N m.
+    """
+    t = lift_result.time - lift_result.time[0]
+    curves = {k: np.interp(t, tp, m) for k, (tp, m) in published_l5s1().items()}
+    held = t >= 2.1
+    authors = np.sqrt(np.mean((curves["top_down"] - curves["bottom_up"])[held] ** 2))
+    ours = np.sqrt(np.mean((lift_result.l5s1_extension_bottom_up - curves["bottom_up"]) ** 2))
+    assert ours <= authors, (ours, authors)
 
 
 def _check_peaks(result, joints):
@@ -36,9 +62,19 @@ def _check_peaks(result, joints):
             assert abs(peak - published) <= 0.25 * published, (side, joint, peak)
 
 
-def test_hip_and_knee_peaks_match_authors(lift_result):
-    """Hip and knee sagittal peaks per leg are within 25 % of the authors' 2-D 130 and 26 N m."""
-    _check_peaks(lift_result, (("hip_Z", 130.0), ("knee_Z", 26.0)))
+def test_legs_together_carry_twice_the_authors_per_leg_peaks(lift_result):
+    """Both hips together peak at twice the authors' 2-D 130 N m, both knees at twice 26 N m.
+
+    The authors' model is planar, one leg for both: its per-leg value is half of what the two
+    legs carry, whatever share the plate under both feet gives each of ours (each leg on its
+    own is checked against the known answer of the synthetic trial). The tolerance is the
+    pelvis's own imbalance on this trial, its largest residual moment (17 N m): what the legs
+    cannot be trusted beyond.
+    """
+    tolerance = float(np.max(np.linalg.norm(lift_result.pelvis_residual[:, 3:], axis=1)))
+    for joint, per_leg in (("hip_Z", AUTHORS_HIP), ("knee_Z", AUTHORS_KNEE)):
+        both = lift_result.moment(f"left_{joint}") + lift_result.moment(f"right_{joint}")
+        assert abs(np.max(np.abs(both)) - 2 * per_leg) <= tolerance, (joint, tolerance)
 
 
 @pytest.mark.xfail(
@@ -52,9 +88,15 @@ def test_ankle_peaks_match_authors(lift_result):
     _check_peaks(lift_result, (("ankle_Z", 50.0),))
 
 
-def test_pelvis_residual_is_small(lift_result):
-    """The pelvis residual stays small against the body weight (about 800 N)."""
-    assert np.max(np.linalg.norm(lift_result.pelvis_residual[:, :3], axis=1)) < 60.0
+def test_pelvis_residual_force_is_within_hicks_limit(lift_result):
+    """The pelvis residual force stays under 5 % of the largest ground force (Hicks et al. 2015).
+
+    Hicks, Uchida, Seth, Rajagopal & Delp (2015), J Biomech Eng 137:020905: residual forces
+    under 5 % of the largest external force for a model good enough.
+    """
+    ground = np.max(np.linalg.norm(lift_result.loads.feet_force.sum(axis=1), axis=1))
+    residual = np.max(np.linalg.norm(lift_result.pelvis_residual[:, :3], axis=1))
+    assert residual <= 0.05 * ground
 
 
 def test_forces_are_filtered_at_the_kinematics_cut_off(lift_result, stoop_trial):

@@ -7,6 +7,7 @@ from scipy.optimize import brentq
 from scipy.special import ellipe, ellipk
 
 from pinprbm.beams.cantilever import Cantilever
+from pinprbm.beams.inverse import solve_tip_load
 from pinprbm.beams.prbm import BeamProperties
 from pinprbm.errors import InvalidInputError, NotConvergedError, NotFoundError
 from pinprbm.statics.constraints import LinearConstraint, PointOnTarget, StringConstraint
@@ -67,7 +68,13 @@ def test_linear_constraint_and_bounds_return_multipliers():
     bounded = SolverOptions(respect_joint_limits=True)
     result = solve_equilibrium(problem, pin.neutral(model), bounded)
     assert result.q[2] == pytest.approx(0.05, abs=1e-9)
-    assert result.multipliers["bounds"][2] > 0.0
+    # The bound holds what the spring does not: the load's moment about the joint less k q.
+    data = model.createData()
+    pin.framesForwardKinematics(model, data, result.q)
+    lever = beam.result(result).tip - data.oMi[model.getJointId(joints[2])].translation[:2]
+    held = lever[0] * 30.0 - beam.prbm.springs[2].stiffness * 0.05
+    assert result.multipliers["bounds"][2] == pytest.approx(held, rel=1e-6)
+    assert result.multipliers["bounds"][[0, 1, 3, 4]] == pytest.approx(0.0, abs=1e-12)
 
 
 def test_string_is_tension_only():
@@ -81,7 +88,13 @@ def test_string_is_tension_only():
         tension = result.multipliers["string"][0]
         length = np.linalg.norm(beam.result(result).tip - anchor.offset[:2])
         if taut:
-            assert tension > 1.0
+            # The string supplies what holding the tip there takes beyond the load (the exact
+            # inverse of the beam), along the string: tension 58.0 N.
+            held = solve_tip_load(beam, beam.result(result).tip).force - [0.0, -30.0]
+            along = anchor.offset[:2] - beam.result(result).tip
+            assert tension == pytest.approx(np.linalg.norm(held), rel=1e-6)
+            assert held / np.linalg.norm(held) == pytest.approx(along / np.linalg.norm(along),
+                                                                abs=1e-6)
             assert length == pytest.approx(rest, abs=1e-9)
         else:
             assert tension == pytest.approx(0.0, abs=1e-9)
@@ -170,7 +183,10 @@ def test_string_multiplier_from_a_pushing_guess_ends_non_negative():
     string = StringConstraint(beam.tip, Point("universe", [0.0, 0.5, 0.0]), 0.7, name="string")
     problem = beam.problem([0.0, -30.0], constraints=[string])
     result = solve_equilibrium(problem, pin.neutral(beam.model), multipliers={"string": [-50.0]})
-    assert result.multipliers["string"][0] > 1.0
+    plain = solve_equilibrium(problem, pin.neutral(beam.model))
+    assert result.multipliers["string"][0] == pytest.approx(plain.multipliers["string"][0],
+                                                            rel=1e-6)
+    assert plain.multipliers["string"][0] > 0.0
 
 
 def test_a_step_cut_by_the_trust_region_is_not_taken_for_equilibrium():
