@@ -89,3 +89,17 @@ def meshcat_server():
     process, zmq_url, web_url = start_server()
     yield zmq_url, web_url
     _stop(process)
+
+
+@pytest.fixture(scope="session")
+def measured_lifts(stoop_trial, subject):
+    """Return stoop1 as ``pinprbm lift`` runs it (box mass measured): without, with the exo."""
+    from pinprbm.lift.exoskeleton import TrialExoskeleton
+    from pinprbm.lift.pipeline import compute_kinematics
+
+    options = LiftOptions()
+    kinematics = compute_kinematics(stoop_trial, subject, options)
+    bare = run_lift(stoop_trial, subject, options, kinematics=kinematics)
+    worn = run_lift(stoop_trial, subject, options, TrialExoskeleton(subject.human),
+                    kinematics=kinematics)
+    return bare, worn

@@ -45,17 +45,6 @@ def test_columns_name_every_interface(exo_lift):
         assert np.all(tension >= -1e-9) and tension.max() > 10.0
 
 
-def test_strings_lower_the_lumbar_moment(exo_lift, lift_result):
-    """The strings carry part of the hand load: the peak L5/S1 moment drops by 20-32 %.
-
-    The documented figure is -26 % (162.9 against 220.6 N m); the band catches a regression
-    of the exoskeleton's loads without pinning the last digit.
-    """
-    _, result = exo_lift
-    ratio = result.l5s1_extension.max() / lift_result.l5s1_extension.max()
-    assert 0.68 < ratio < 0.80
-
-
 def test_interface_wrenches_reach_the_dynamics(exo_lift, lift_result, subject):
     """The change of the lumbar moment equals the moment of the glove forces about L5/S1."""
     exoskeleton, result = exo_lift

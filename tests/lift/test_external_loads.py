@@ -58,9 +58,10 @@ def test_box_load_does_not_depend_on_the_box_plate_zero(stoop_trial):
     np.testing.assert_allclose(empty_zero, box_zero, atol=1e-6)
 
 
-def test_box_acceleration_from_the_hands_without_a_box_trajectory(stoop_trial, subject):
+def test_box_acceleration_from_the_hands_without_a_box_trajectory(stoop_trial, subject,
+                                                                  measured_lifts):
     """Without the box file the box moves with the hands: the peak L5/S1 moment stays within 3 %."""
-    with_box = run_lift(stoop_trial, subject, LiftOptions())
+    with_box = measured_lifts[0]
     no_box = stoop_trial.slice(0, stoop_trial.n_frames)
     no_box.box = None
     from_hands = run_lift(no_box, subject, LiftOptions())
