@@ -43,7 +43,7 @@ from pathlib import Path
 
 REPOSITORY = Path(__file__).resolve().parents[1]
 IGNORED = (".git", ".ci", "venv", ".venv", "__pycache__", ".pytest_cache", ".ruff_cache",
-           "*.egg-info", "build", "dist")
+           ".hypothesis", "*.egg-info", "build", "dist")
 
 
 @dataclass(frozen=True)
