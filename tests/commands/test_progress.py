@@ -65,7 +65,10 @@ def test_lift_summary_is_the_same_with_bars(tmp_path, capsys, monkeypatch):
 
     plain, quiet = summary(terminal=False)
     barred, bars = summary(terminal=True)
-    assert barred == plain and quiet == ""
+    # Without a terminal stderr has no bar: only the failed checks' warnings, if any.
+    assert barred == plain
+    assert all(line.startswith("pinprbm lift: warning: ") for line in quiet.splitlines())
+    assert "181/181" not in quiet and "\r" not in quiet
     assert "inverse kinematics" in bars and "inverse dynamics" in bars and "181/181" in bars
 
 
