@@ -240,16 +240,21 @@ def apply(mutant: Mutant, root: Path) -> bool:
 def test_paths(root: Path, mutant: Mutant | None, pytest_args: list[str]) -> list[str]:
     """The tests of the mutant's own wing first, then the rest (none if the args name paths).
 
-    pytest collects each file once, in the order of the paths given: the first failing test
-    is then one of those written for the mutated module, not whichever wing sorts first.
+    Each folder and test file of tests/ is named apart, the wing's first: pytest keeps the
+    order of paths that do not contain one another (``tests/lift tests`` would run in the
+    folder's own order). The first failing test is then one written for the mutated module,
+    not whichever wing sorts first.
     """
     if any((root / a.split("::")[0]).exists() for a in pytest_args if not a.startswith("-")):
         return []
-    if mutant is None:
-        return ["tests"]
-    parts = Path(mutant.path).parts
-    wing = root / "tests" / parts[1] if len(parts) > 2 else None
-    return ([str(wing.relative_to(root))] if wing is not None and wing.is_dir() else []) + ["tests"]
+    tests = root / "tests"
+    entries = sorted(p.name for p in tests.iterdir()
+                     if (p.is_dir() and p.name != "__pycache__")
+                     or (p.suffix == ".py" and p.name.startswith("test_")))
+    parts = Path(mutant.path).parts if mutant is not None else ()
+    wing = parts[1] if len(parts) > 2 and parts[1] in entries else None
+    ordered = ([wing] if wing else []) + [e for e in entries if e != wing]
+    return [f"tests/{e}" for e in ordered]
 
 
 def run_tests(root: Path, paths: list[str], pytest_args: list[str],

@@ -133,27 +133,36 @@ def test_joint_limits_hold(subject):
 
 
 def test_marker_weights_are_obeyed(subject):
-    """A marker of weight 0 is ignored: displaced 3 cm, the fit still recovers the true pose.
+    """A marker's weight counts as that many copies of it; a weight of 0 leaves it out.
 
-    With weight 1 the same displaced marker pulls the pose away (by 0.07 rad here), so the
-    recovery is the weight's doing.
+    Weighted least squares by hand: weight 4 on one marker (displaced 3 cm) gives the fit of
+    the same targets with that marker listed four times at weight 1, and weight 0 recovers
+    the true pose as if the marker were missing. Equal weights give neither (0.07 rad away).
     """
     model = subject.human.model
     q_true = _perturbed_posture(subject, seed=11)
-    names = subject.marker_names
-    ik = MarkerIK(model, subject.marker_frames)
-    targets = ik.positions(q_true)
+    names, frames = subject.marker_names, list(subject.marker_frames)
+    targets = MarkerIK(model, frames).positions(q_true)
     moved = names.index("LKNE")
     targets[moved] += [0.0, 0.03, 0.0]
+    options = IKOptions(temporal_weight=0.0, gradient_tolerance=1e-12, relative_tolerance=1e-14)
+
+    def fit(weights, frame_ids=frames, target=targets):
+        ik = MarkerIK(model, frame_ids, weights, options)
+        return ik.solve_frame(subject.q_static, target, 200)
+
     weights = np.ones(len(names))
+    weights[moved] = 4.0
+    weighted = fit(weights)
+    copies = fit(None, frames + 3 * [frames[moved]], np.vstack([targets, 3 * [targets[moved]]]))
+    assert np.abs(pin.difference(model, weighted.q, copies.q)).max() < 1e-6
     weights[moved] = 0.0
-    options = IKOptions(temporal_weight=0.0)
-    fits = [MarkerIK(model, subject.marker_frames, w, options).solve_frame(
-        subject.q_static, targets, 200) for w in (weights, None)]
-    ignored, pulled = (np.abs(pin.difference(model, f.q, q_true)).max() for f in fits)
-    assert fits[0].converged and ignored < 1e-6
-    assert fits[0].distances[moved] == pytest.approx(0.03, abs=1e-6)
-    assert pulled > 0.01
+    ignored = fit(weights)
+    assert np.abs(pin.difference(model, ignored.q, q_true)).max() < 1e-6
+    assert ignored.distances[moved] == pytest.approx(0.03, abs=1e-6)
+    equal = fit(None)
+    for other in (weighted, ignored):
+        assert np.abs(pin.difference(model, other.q, equal.q)).max() > 0.01
 
 
 #: Plug-in-Gait's segments (Vicon's marker placement guide): the markers a turn of each joint
