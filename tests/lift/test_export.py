@@ -18,6 +18,8 @@ def _named_columns(result):
         columns[f"l5s1_moment_{axis}_Nm"] = result.l5s1_moment[:, i]
     columns["l5s1_extension_Nm"] = result.l5s1_extension
     columns["l5s1_extension_bottom_up_Nm"] = result.l5s1_extension_bottom_up
+    columns["l5s1_extensor_force_N"] = result.l5s1_extensor_force
+    columns["l5s1_compression_with_extensors_N"] = result.l5s1_compression_with_extensors
     for i, name in enumerate(("fx_N", "fy_N", "fz_N", "mx_Nm", "my_Nm", "mz_Nm")):
         columns[f"pelvis_residual_{name}"] = result.pelvis_residual[:, i]
     columns["marker_mean_m"], columns["marker_max_m"] = result.marker_mean, result.marker_max
@@ -39,8 +41,9 @@ def test_csv_rows_hold_the_named_columns(lift_result, tmp_path):
     """The CSV's header names the columns and every data row holds their values, comma-separated.
 
     time, one moment per human DoF, the L5/S1 force and moment in the lumbar frame (anterior
-    shear, compression, right shear), the extension moments, the pelvis residual, the marker
-    fit: each parsed back and compared with the result's array it names.
+    shear, compression, right shear), the extension moments, the extensor's force and the
+    compression with it, the pelvis residual, the marker fit: each parsed back and compared
+    with the result's array it names.
     """
     lines = write_loads(lift_result, tmp_path / "loads.csv").read_text().splitlines()
     header = lines[0].split(",")
