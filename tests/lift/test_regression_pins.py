@@ -36,14 +36,16 @@ def test_regression_pin_stoop1_without_the_exoskeleton(measured_lifts):
         pytest.approx(27.8, abs=0.1)
     assert _peak(np.linalg.norm(bare.pelvis_residual[:, 3:], axis=1)) == \
         pytest.approx(16.0, abs=0.1)
+    assert _peak(bare.l5s1_compression_with_extensors) == pytest.approx(4460.0, abs=1.0)
 
 
 def test_regression_pin_stoop1_with_the_exoskeleton(measured_lifts):
-    """Regression pin: peak L5/S1 161.7 N m (-26.5 %), every frame solved, 94 N per string."""
+    """Regression pin: peak L5/S1 161.7 N m (-26.5 %), 3289 N compression, 94 N per string."""
     bare, worn = measured_lifts
     assert _peak(worn.l5s1_extension) == pytest.approx(161.7, abs=0.1)
     change = 100 * (_peak(worn.l5s1_extension) / _peak(bare.l5s1_extension) - 1)
     assert change == pytest.approx(-26.5, abs=0.1)
+    assert _peak(worn.l5s1_compression_with_extensors) == pytest.approx(3289.0, abs=1.0)
     assert np.all(worn.extra_columns["exo_converged"] == 1.0)
     for side in ("left", "right"):
         assert _peak(worn.extra_columns[f"exo_{side}_string_tension_N"]) == \
