@@ -1,5 +1,8 @@
 """Shared fixtures: the bundled stoop lift, its subject and one pipeline run per session."""
 
+import os
+from pathlib import Path
+
 import pytest
 
 from pinprbm.lift.pipeline import LiftOptions, run_lift
@@ -7,6 +10,20 @@ from pinprbm.mocap.bundled import BOX_MASS, BundledTrial
 from pinprbm.mocap.subject import build_subject
 from pinprbm.mocap.trial import load_trial
 from pinprbm.threads import single_blas_thread
+
+REPOSITORY = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="session", autouse=True)
+def checkout_on_pythonpath():
+    """Commands the tests start (``python -m pinprbm``) import the checkout, as the tests do."""
+    before = os.environ.get("PYTHONPATH")
+    os.environ["PYTHONPATH"] = os.pathsep.join(filter(None, [str(REPOSITORY), before]))
+    yield
+    if before is None:
+        del os.environ["PYTHONPATH"]
+    else:
+        os.environ["PYTHONPATH"] = before
 
 
 @pytest.fixture(scope="session", autouse=True)
@@ -72,3 +89,17 @@ def meshcat_server():
     process, zmq_url, web_url = start_server()
     yield zmq_url, web_url
     _stop(process)
+
+
+@pytest.fixture(scope="session")
+def measured_lifts(stoop_trial, subject):
+    """Return stoop1 as ``pinprbm lift`` runs it (box mass measured): without, with the exo."""
+    from pinprbm.lift.exoskeleton import TrialExoskeleton
+    from pinprbm.lift.pipeline import compute_kinematics
+
+    options = LiftOptions()
+    kinematics = compute_kinematics(stoop_trial, subject, options)
+    bare = run_lift(stoop_trial, subject, options, kinematics=kinematics)
+    worn = run_lift(stoop_trial, subject, options, TrialExoskeleton(subject.human),
+                    kinematics=kinematics)
+    return bare, worn

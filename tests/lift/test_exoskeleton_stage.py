@@ -45,17 +45,6 @@ def test_columns_name_every_interface(exo_lift):
         assert np.all(tension >= -1e-9) and tension.max() > 10.0
 
 
-def test_strings_lower_the_lumbar_moment(exo_lift, lift_result):
-    """The strings carry part of the hand load: the peak L5/S1 moment drops by 20-32 %.
-
-    The documented figure is -26 % (162.9 against 220.6 N m); the band catches a regression
-    of the exoskeleton's loads without pinning the last digit.
-    """
-    _, result = exo_lift
-    ratio = result.l5s1_extension.max() / lift_result.l5s1_extension.max()
-    assert 0.68 < ratio < 0.80
-
-
 def test_interface_wrenches_reach_the_dynamics(exo_lift, lift_result, subject):
     """The change of the lumbar moment equals the moment of the glove forces about L5/S1."""
     exoskeleton, result = exo_lift
@@ -76,3 +65,49 @@ def test_interface_wrenches_reach_the_dynamics(exo_lift, lift_result, subject):
         change += np.cross(point - lumbar.translation, force) @ axis
     difference = result.moment("middle_lumbar_Z")[k] - lift_result.moment("middle_lumbar_Z")[k]
     assert difference == pytest.approx(-change, rel=1e-6, abs=1e-6)
+
+
+def test_every_interface_and_the_hardware_reach_the_pelvis_balance(exo_lift, lift_result):
+    """The pelvis residual changes by minus all the exoskeleton's loads on the human, exactly.
+
+    Same motion, same ground: the free flyer's wrench must make up for every added load. So
+    the residual (world axes, moment about the pelvis origin) changes by minus the sum of
+    the five interface wrenches, each at its interface point, and of the foot hardware's
+    weight (0.3 kg each) at its centre of mass, frame by frame.
+    """
+    exoskeleton, result = exo_lift
+    assembly = exoskeleton.assembly
+    gravity = assembly.model.gravity.linear
+    for k in range(0, result.time.size, 10):
+        solved = exoskeleton.results[k]
+        ev = solved.equilibrium.evaluation
+        origin = result.q[k, :3]
+        total = np.zeros(6)
+        for interface in assembly.interfaces:
+            wrench = solved.interfaces[interface.name]
+            point = ev.placement(interface.point.frame).translation
+            total += np.r_[wrench[:3], wrench[3:] + np.cross(point - origin, wrench[:3])]
+        for hardware in assembly.fitting.hardware:
+            weight = hardware.mass * gravity
+            centre = ev.placement(hardware.human_frame).act(np.array(hardware.com))
+            total += np.r_[weight, np.cross(centre - origin, weight)]
+        change = result.pelvis_residual[k] - lift_result.pelvis_residual[k]
+        np.testing.assert_allclose(change, -total, atol=1e-6)
+    assert sum(h.mass for h in assembly.fitting.hardware) == pytest.approx(0.6)
+
+
+def test_exoskeleton_weighs_on_the_pelvis_balance(exo_lift, lift_result, subject):
+    """Worn, the device adds its weight to the residual force, no more: it touches only the human.
+
+    In static equilibrium the loads the exoskeleton puts on the human (its interfaces) add up
+    to the weight of its free parts; with the foot hardware's weight, carried by the feet, it
+    is the whole mass the assembly adds to the human (3.04 kg). So the pelvis residual force
+    rises by that weight, upwards, in every frame (to the trial's solver tolerance).
+    """
+    exoskeleton, result = exo_lift
+    assembly = exoskeleton.assembly
+    mass = pin.computeTotalMass(assembly.model) - pin.computeTotalMass(subject.human.model)
+    assert mass == pytest.approx(assembly.mass(), abs=1e-9)
+    change = result.pelvis_residual[:, :3] - lift_result.pelvis_residual[:, :3]
+    weight = -mass * assembly.model.gravity.linear
+    np.testing.assert_allclose(change, np.tile(weight, (change.shape[0], 1)), atol=1e-2)

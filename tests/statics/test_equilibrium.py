@@ -3,8 +3,11 @@
 import numpy as np
 import pinocchio as pin
 import pytest
+from scipy.optimize import brentq
+from scipy.special import ellipe, ellipk
 
 from pinprbm.beams.cantilever import Cantilever
+from pinprbm.beams.inverse import solve_tip_load
 from pinprbm.beams.prbm import BeamProperties
 from pinprbm.errors import InvalidInputError, NotConvergedError, NotFoundError
 from pinprbm.statics.constraints import LinearConstraint, PointOnTarget, StringConstraint
@@ -65,7 +68,13 @@ def test_linear_constraint_and_bounds_return_multipliers():
     bounded = SolverOptions(respect_joint_limits=True)
     result = solve_equilibrium(problem, pin.neutral(model), bounded)
     assert result.q[2] == pytest.approx(0.05, abs=1e-9)
-    assert result.multipliers["bounds"][2] > 0.0
+    # The bound holds what the spring does not: the load's moment about the joint less k q.
+    data = model.createData()
+    pin.framesForwardKinematics(model, data, result.q)
+    lever = beam.result(result).tip - data.oMi[model.getJointId(joints[2])].translation[:2]
+    held = lever[0] * 30.0 - beam.prbm.springs[2].stiffness * 0.05
+    assert result.multipliers["bounds"][2] == pytest.approx(held, rel=1e-6)
+    assert result.multipliers["bounds"][[0, 1, 3, 4]] == pytest.approx(0.0, abs=1e-12)
 
 
 def test_string_is_tension_only():
@@ -79,7 +88,13 @@ def test_string_is_tension_only():
         tension = result.multipliers["string"][0]
         length = np.linalg.norm(beam.result(result).tip - anchor.offset[:2])
         if taut:
-            assert tension > 1.0
+            # The string supplies what holding the tip there takes beyond the load (the exact
+            # inverse of the beam), along the string: tension 58.0 N.
+            held = solve_tip_load(beam, beam.result(result).tip).force - [0.0, -30.0]
+            along = anchor.offset[:2] - beam.result(result).tip
+            assert tension == pytest.approx(np.linalg.norm(held), rel=1e-6)
+            assert held / np.linalg.norm(held) == pytest.approx(along / np.linalg.norm(along),
+                                                                abs=1e-6)
             assert length == pytest.approx(rest, abs=1e-9)
         else:
             assert tension == pytest.approx(0.0, abs=1e-9)
@@ -106,7 +121,18 @@ def test_solver_leaves_unstable_equilibrium_for_buckled_stable_one():
     result = beam.solve([-2.0 * critical, 0.0])
     assert result.equilibrium.escapes >= 1
     assert result.equilibrium.stable
-    assert abs(result.tip[1]) > 0.2
+    # The buckled elastica at twice the critical load (the cantilever column's large
+    # deflections, Timoshenko & Gere 1961, Theory of Elastic Stability, ch. 2):
+    # K(k) = L sqrt(P / EI) = pi / sqrt(2) gives k, then the tip is 2 k / K(k) L to the side
+    # (0.7970 L) and (2 E(k) / K(k) - 1) L ahead of the clamp (0.0709 L). Either side is an
+    # equilibrium of the symmetric problem. The 10-piece PRBM is within its error of the
+    # elastica near axial compression, 0.6 % of L (README).
+    m = brentq(lambda m: ellipk(m) - np.pi / np.sqrt(2.0), 0.01, 0.999)
+    lateral = 2.0 * np.sqrt(m) / ellipk(m) * BEAM.length
+    ahead = (2.0 * ellipe(m) / ellipk(m) - 1.0) * BEAM.length
+    assert lateral == pytest.approx(0.7970 * BEAM.length, abs=1e-4 * BEAM.length)
+    assert abs(result.tip[1]) == pytest.approx(lateral, abs=0.006 * BEAM.length)
+    assert result.tip[0] == pytest.approx(ahead, abs=0.006 * BEAM.length)
 
 
 def test_not_converged_carries_last_iterate():
@@ -157,7 +183,10 @@ def test_string_multiplier_from_a_pushing_guess_ends_non_negative():
     string = StringConstraint(beam.tip, Point("universe", [0.0, 0.5, 0.0]), 0.7, name="string")
     problem = beam.problem([0.0, -30.0], constraints=[string])
     result = solve_equilibrium(problem, pin.neutral(beam.model), multipliers={"string": [-50.0]})
-    assert result.multipliers["string"][0] > 1.0
+    plain = solve_equilibrium(problem, pin.neutral(beam.model))
+    assert result.multipliers["string"][0] == pytest.approx(plain.multipliers["string"][0],
+                                                            rel=1e-6)
+    assert plain.multipliers["string"][0] > 0.0
 
 
 def test_a_step_cut_by_the_trust_region_is_not_taken_for_equilibrium():
