@@ -48,15 +48,24 @@ def whole_process(commands: dict[str, list[str]], repeats: int) -> dict[str, flo
     """Median wall time [s] of each `pinprbm ARGV` as a new process, from a temporary directory.
 
     The commands take turns, so that a change of the machine's load falls on all of them.
+    Their warnings are printed once each, after the figures' runs; a command that fails
+    stops the benchmark with its own message.
     """
     times: dict[str, list[float]] = {name: [] for name in commands}
+    warnings: dict[str, None] = {}
     with tempfile.TemporaryDirectory() as directory:
         for _ in range(repeats):
             for name, argv in commands.items():
                 start = time.perf_counter()
-                subprocess.run([sys.executable, "-m", "pinprbm", *argv], cwd=directory,
-                               check=True, stdout=subprocess.DEVNULL)
+                run = subprocess.run([sys.executable, "-m", "pinprbm", *argv], cwd=directory,
+                                     stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                                     text=True)
                 times[name].append(time.perf_counter() - start)
+                if run.returncode != 0:
+                    sys.exit(f"pinprbm {' '.join(argv)} failed:\n{run.stderr}")
+                warnings.update(dict.fromkeys(run.stderr.splitlines()))
+    for line in warnings:
+        print(f"  (the commands printed: {line})")
     return {name: statistics.median(values) for name, values in times.items()}
 
 

@@ -16,10 +16,14 @@ with ``d = pin.difference``, both in the tangent space at q_k (one-sided at the 
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
-import pinocchio as pin
 
 from ..errors import InvalidInputError
+
+if TYPE_CHECKING:  # the Lie-group functions import Pinocchio when called: the command line
+    import pinocchio as pin  # reads MIN_CUTOFF for its help, which must stay quick (0.15 s)
 
 DEFAULT_CUTOFF = 6.0  # [Hz]
 #: Lowest cut-off a lift may use [Hz]: a lift's joint motion has content up to about 2 Hz,
@@ -115,6 +119,8 @@ def filter_configurations(
         cutoff: Cut-off [Hz].
 
     """
+    import pinocchio as pin
+
     q = np.asarray(q, dtype=float)
     ref = q[q.shape[0] // 2]
     tangent = np.array([pin.difference(model, ref, qk) for qk in q])
@@ -131,6 +137,8 @@ def derivatives(model: pin.Model, q: np.ndarray, rate: float) -> tuple[np.ndarra
         rate: Frame rate [Hz].
 
     """
+    import pinocchio as pin
+
     n = q.shape[0]
     if n < 3:
         raise InvalidInputError(f"at least 3 frames are needed for accelerations, got {n}")
