@@ -312,6 +312,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--no-baseline", action="store_true",
                         help="skip the run of the unmutated copy")
     args = parser.parse_args(argv)
+    if args.jobs < 1:
+        parser.error(f"--jobs {args.jobs}: give 1 or more copies to test at once")
+    if not args.timeout > 0:
+        parser.error(f"--timeout {args.timeout:g}: give the seconds a suite may run, above 0")
     chosen = select(args.only)
     if args.list:
         for i, m in chosen:
@@ -327,7 +331,7 @@ def main(argv: list[str] | None = None) -> int:
               f"({seconds:.0f} s) {detail}", flush=True)
         if status != "survived":
             return 2
-    with ThreadPoolExecutor(max(1, args.jobs)) as pool:
+    with ThreadPoolExecutor(args.jobs) as pool:
         runs = pool.map(lambda item: (item, run_mutant(item[1], pytest_args, args.timeout)),
                         chosen)
         results = []
