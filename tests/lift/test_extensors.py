@@ -22,7 +22,7 @@ def test_compression_at_stoop1_peak_is_the_hand_computation(lift_result):
     """At stoop1's peak moment: moment / 0.05 m + net compression, within 3500-5000 N."""
     k = int(np.nanargmax(lift_result.l5s1_extension))
     moment, net = lift_result.l5s1_extension[k], lift_result.l5s1_force[k, 1]
-    assert 200.0 < moment < 230.0  # the trial's peak: 214.7 N m
+    assert 200.0 < moment < 230.0  # the trial's peak, 220.0 N m (test_regression_pins.py)
     hand = moment / 0.05 + net
     assert lift_result.l5s1_extensor_force[k] == pytest.approx(moment / 0.05, rel=1e-12)
     assert lift_result.l5s1_compression_with_extensors[k] == pytest.approx(hand, rel=1e-12)
