@@ -34,12 +34,14 @@ def run(args: argparse.Namespace) -> int:
     from ..body.postures import posture
     from ..exo.assembly import Assembly, ExoskeletonOptions
     from ..exo.equilibrium import ExoskeletonSolver
+    from ..validation import positive, positive_integer
 
     device_files(args)
-    options = ExoskeletonOptions(
-        lower_pieces=args.pieces,
+    options = ExoskeletonOptions(  # each option checked under its own name first
+        lower_pieces=None if args.pieces is None else positive_integer("--pieces", args.pieces),
         foot_attachment=args.foot_attachment,
-        string_rest_length=args.string_length,
+        string_rest_length=None if args.string_length is None
+        else positive("--string-length", args.string_length, "m"),
     )
     human = load_human(with_visuals=False)
     q_human = posture(human, args.posture)

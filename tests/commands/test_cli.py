@@ -78,7 +78,8 @@ def test_exo_json_is_valid_and_stable(pieces, where, capsys):
 @pytest.mark.parametrize(
     ("argv", "message"),
     [
-        (["exo", "--pieces", "0"], "lower_pieces must be a positive integer"),
+        (["exo", "--pieces", "0"], "--pieces must be a positive integer, got 0"),
+        (["exo", "--string-length", "-0.1"], "--string-length must be a positive finite number"),
         (["exo", "--pieces", "5000"], "more than 1000 pieces per spring, which is refused"),
         (["lift", "--view", "--zmq-url", "http://127.0.0.1:7000/static/"], "is a web address"),
         (["lift", "--view", "--zmq-url", "tcp://nowhere"], "must look like tcp://127.0.0.1:6000"),
