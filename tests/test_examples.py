@@ -32,7 +32,7 @@ def test_beam_validation_shows_second_order_convergence():
 
 
 def test_constraint_force_validation_exact_method_hits_the_target():
-    """The exact method leaves no tip error; its largest errors fall with N; the P-controller's not."""
+    """The exact method leaves no tip error, the P-controller some; exact errors fall with N."""
     out = _run("constraint_force_validation.py")
     exact = re.search(r"exact: F = .*remaining tip error ([\d.e+-]+) mm", out)
     controller = re.search(r"P-controller: F = .*remaining tip error ([\d.e+-]+) mm", out)
