@@ -14,7 +14,7 @@ not the tests).
 The unmutated copy is run first: a suite that fails without a mutant kills every mutant and
 proves nothing, so the script stops there.
 
-Usage (from anywhere; a minute or less per mutant and job on a 2-core machine)::
+Usage (from anywhere; 4 to 26 s a mutant, as pytest -x stops at the first failure, after the unmutated suite)::
 
     python tools/mutants.py                  # every mutant, one at a time
     python tools/mutants.py --jobs 2         # two copies at once
