@@ -14,7 +14,8 @@ not the tests).
 The unmutated copy is run first: a suite that fails without a mutant kills every mutant and
 proves nothing, so the script stops there.
 
-Usage (from anywhere; 4 to 26 s a mutant, as pytest -x stops at the first failure, after the unmutated suite)::
+Usage (from anywhere; after the unmutated suite, 4 to 26 s a mutant, as ``pytest -x`` stops at
+the first failure)::
 
     python tools/mutants.py                  # every mutant, one at a time
     python tools/mutants.py --jobs 2         # two copies at once
