@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import io
 import math
 import sys
 import time
@@ -10,11 +9,12 @@ from pathlib import Path
 
 import numpy as np
 
-from ..atomic import OutputSet, check_distinct, check_output
+from ..atomic import OutputSet
 from ..errors import InvalidInputError
 from ..validation import network_address
 from ._device import add_device_arguments, device_files
 from ._lift_inputs import add_input_arguments, input_files, lift_inputs
+from ._outputs import check_output_files, figure_png, pyplot
 from ._progress import terminal_progress
 
 NAME = "lift"
@@ -60,15 +60,11 @@ def check_outputs(args) -> None:
     tcp://host:port, a --hold that is not a finite number of seconds >= 0 (else it becomes
     that number), and the viewer's options without --view.
     """
-    inputs = input_files(args) + device_files(args)
-    outputs = [("--out", args.out, (".csv", ".sto")), ("--plot", args.plot, (".png",)),
-               ("--html", args.html, (".html", ".htm")), ("--report", args.report, (".json",))]
-    for option, path, suffixes in outputs:
-        if path is not None:
-            check_output(option, path, suffixes, inputs)
-    check_distinct((option, path) for option, path, _ in outputs)
-    if args.plot is not None:
-        _matplotlib()
+    check_output_files(
+        [("--out", args.out, (".csv", ".sto")), ("--plot", args.plot, (".png",)),
+         ("--html", args.html, (".html", ".htm")), ("--report", args.report, (".json",))],
+        input_files(args) + device_files(args),
+    )
     for option, given, what in (
         ("--zmq-url", args.zmq_url is not None, "names the Meshcat server of --view"),
         ("--open", args.open, "opens the page of --view"),
@@ -329,29 +325,6 @@ def _residual_text(result) -> str:
     return f"{np.nanmax(residual[:, 0]):.1f} N, {np.nanmax(residual[:, 1]):.1f} N m"
 
 
-def figure_png(fig) -> bytes:
-    """Render a matplotlib figure as PNG bytes and close it."""
-    import matplotlib.pyplot as plt
-
-    buffer = io.BytesIO()
-    try:
-        fig.savefig(buffer, format="png", dpi=120)
-    finally:
-        plt.close(fig)
-    return buffer.getvalue()
-
-
-def _matplotlib():
-    try:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-    except ImportError:
-        raise InvalidInputError("--plot needs matplotlib: pip install 'pinprbm[plot]'") from None
-    return plt
-
-
 def _peak_text(result) -> str:
     k = int(np.nanargmax(result.l5s1_extension))
     return (f"{result.l5s1_extension[k]:.1f} N m at {result.time[k] - result.time[0]:.2f} s "
@@ -398,7 +371,7 @@ def _plot(baseline, with_exo, bundled: bool) -> bytes:
     """L5/S1 extension moment over time, without and with the exoskeleton, and published."""
     from ..mocap.bundled import published_l5s1
 
-    plt = _matplotlib()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(7, 4))
     t = baseline.time - baseline.time[0]
     ax.plot(t, baseline.l5s1_extension, label="pinprbm, without exoskeleton")

@@ -4,17 +4,17 @@ from __future__ import annotations
 
 import argparse
 import math
-import os
 import sys
 import time
 from pathlib import Path
 
-from ..atomic import OutputSet, check_distinct, check_output
+from ..atomic import OutputSet
 from ..errors import InvalidInputError
 from ._device import add_device_arguments, device_files
 from ._lift_inputs import add_input_arguments, input_files, lift_inputs
+from ._outputs import check_output_files, figure_png, pyplot
 from ._progress import terminal_progress
-from .lift import _matplotlib, figure_png
+from ._study import add_study_arguments, frame_span, worker_count
 
 NAME = "sweep"
 HELP = "design study: the lifting trial for every combination of exoskeleton parameters"
@@ -33,13 +33,7 @@ def add_arguments(parser) -> None:
                         help="e.g. lower_stiffness=1.2:2.0:5 lower_pieces=5,10,20")
     add_input_arguments(parser)
     add_device_arguments(parser)
-    parser.add_argument("--frames", metavar="START:STOP",
-                        help="only these frames of the trial (a shorter study)")
-    where = parser.add_mutually_exclusive_group()
-    where.add_argument("--jobs", type=int, default=1, metavar="N",
-                       help="local worker processes (default 1: in this process)")
-    where.add_argument("--scheduler", metavar="ADDRESS",
-                       help="run on the Dask cluster of this scheduler (tcp://host:port)")
+    add_study_arguments(parser)
     parser.add_argument("--no-exo", action="store_true",
                         help="add the baseline run without the exoskeleton")
     parser.add_argument("--yes", action="store_true",
@@ -50,18 +44,6 @@ def add_arguments(parser) -> None:
                         help="peak L5/S1 moment against the first parameter")
 
 
-def _frames(text: str | None) -> tuple[int, int] | None:
-    if text is None:
-        return None
-    start, sep, stop = text.partition(":")
-    if sep:
-        try:
-            return int(start), int(stop)
-        except ValueError:
-            pass
-    raise InvalidInputError(f"--frames '{text}' must be START:STOP (frame numbers)")
-
-
 def run(args) -> int:
     """Run ``pinprbm sweep``; return the exit status."""
     from ..body.human import load_human
@@ -70,15 +52,11 @@ def run(args) -> int:
 
     start = time.perf_counter()
     designs = plan(args.assignments, baseline=args.no_exo, allow_large=args.yes)
-    frames = _frames(args.frames)
+    frames = frame_span(args.frames)
     inputs = input_files(args) + device_files(args)  # every output checked before the runs
     _check_device_designs(args, designs)
-    check_output("--out", args.out, (".csv",), inputs)
-    if args.plot is not None:
-        check_output("--plot", args.plot, (".png",), inputs)
-        check_distinct([("--out", args.out), ("--plot", args.plot)])
-        _matplotlib()
-    jobs = _jobs(args.jobs, len(designs))
+    check_output_files([("--out", args.out, (".csv",)), ("--plot", args.plot, (".png",))], inputs)
+    jobs = worker_count(args.jobs, len(designs), NAME)
     where = f"on {args.scheduler}" if args.scheduler else f"{jobs} job(s)"
     client = connect(args.scheduler) if args.scheduler else None
     try:
@@ -134,18 +112,6 @@ def _check_device_designs(args, designs) -> None:
                 )
 
 
-def _jobs(requested: int, runs: int, command: str = NAME) -> int:
-    """The worker count: at least 1, at most the cores (warned) and the runs."""
-    if requested < 1:
-        raise InvalidInputError(f"--jobs must be >= 1, got {requested}")
-    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
-    if requested > (cores or 1):
-        print(f"pinprbm {command}: warning: --jobs {requested} is more than the {cores} cores "
-              f"of this machine; using {cores}", file=sys.stderr)
-        requested = cores or 1
-    return max(1, min(requested, runs))
-
-
 def _print_summary(where: str, trial, frames, rows, designs, wall: float, out) -> None:
     span = f"frames {frames[0]}:{frames[1]}" if frames else f"{trial.n_frames} frames"
     print(f"pinprbm sweep: {trial.source}, {span}, {len(rows)} runs, {where}")
@@ -173,7 +139,7 @@ def _text(value) -> str:
 
 def _plot(rows, designs) -> bytes:
     """Peak L5/S1 extension against the first parameter, one line per value of the others."""
-    plt = _matplotlib()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(7, 4))
     exo = [(d, r) for d, r in zip(designs, rows, strict=True) if d.exoskeleton]
     if exo and exo[0][0].values:

@@ -8,13 +8,13 @@ import sys
 import time
 from pathlib import Path
 
-from ..atomic import OutputSet, check_distinct, check_output
+from ..atomic import OutputSet
 from ..errors import InvalidInputError, PinprbmError
 from ._device import add_device_arguments, device_files
 from ._lift_inputs import add_input_arguments, input_files, lift_inputs
+from ._outputs import check_output_files, figure_png, pyplot
 from ._progress import terminal_progress
-from .lift import _matplotlib, figure_png
-from .sweep import _frames, _jobs
+from ._study import add_study_arguments, frame_span, worker_count
 
 NAME = "uncertainty"
 HELP = ("uncertainty study: bands of the L5/S1 moment and compression with and without the "
@@ -52,13 +52,7 @@ def add_arguments(parser) -> None:
                         help="sample only the PARAM=LOW:HIGH given (the others nominal)")
     add_input_arguments(parser)
     add_device_arguments(parser)
-    parser.add_argument("--frames", metavar="START:STOP",
-                        help="only these frames of the trial (a shorter study)")
-    where = parser.add_mutually_exclusive_group()
-    where.add_argument("--jobs", type=int, default=1, metavar="N",
-                       help="local worker processes (default 1: in this process)")
-    where.add_argument("--scheduler", metavar="ADDRESS",
-                       help="run on the Dask cluster of this scheduler (tcp://host:port)")
+    add_study_arguments(parser)
     parser.add_argument("--yes", action="store_true",
                         help=f"run a study of more than {MAX_RUNS} runs (2 per sample)")
     parser.add_argument("--out", type=Path, default=Path("bands.csv"), metavar="FILE.csv",
@@ -84,16 +78,9 @@ def _check_before_work(args) -> tuple[int, int] | None:
         raise InvalidInputError(f"--seed must be a whole number >= 0, got {args.seed}")
     for text in args.assignments:
         parse_range(text)
-    frames = _frames(args.frames)
-    inputs = input_files(args) + device_files(args)
-    outputs = [("--out", args.out, (".csv",)), ("--table", args.table, (".csv",)),
-               ("--plot", args.plot, (".png",))]
-    for option, path, suffixes in outputs:
-        if path is not None:
-            check_output(option, path, suffixes, inputs)
-    check_distinct((option, path) for option, path, _ in outputs)
-    if args.plot is not None:
-        _matplotlib()
+    frames = frame_span(args.frames)
+    check_output_files([("--out", args.out, (".csv",)), ("--table", args.table, (".csv",)),
+                   ("--plot", args.plot, (".png",))], input_files(args) + device_files(args))
     return frames
 
 
@@ -106,7 +93,7 @@ def run(args) -> int:
 
     start = time.perf_counter()
     frames = _check_before_work(args)
-    jobs = _jobs(args.jobs, args.samples + 1, NAME)
+    jobs = worker_count(args.jobs, args.samples + 1, NAME)
     where = f"on {args.scheduler}" if args.scheduler else f"{jobs} job(s)"
     client = connect(args.scheduler) if args.scheduler else None
     try:
@@ -200,7 +187,7 @@ def _print_summary(result, trial, frames, where, wall, written) -> None:
 
 def _plot(result) -> bytes:
     """The moment's bands over time with and without the exoskeleton, and the drivers."""
-    plt = _matplotlib()
+    plt = pyplot()
     fig, (left, right) = plt.subplots(1, 2, figsize=(12, 5),
                                       gridspec_kw={"width_ratios": [3, 2]})
     bands = result.bands()
