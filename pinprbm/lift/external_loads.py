@@ -82,11 +82,6 @@ class TrialLoads:
                           self.hand_force[start:stop], self.min_force, self.feet,
                           self.left_share, self.box_motion, lift)
 
-    @property
-    def external_force(self) -> np.ndarray:
-        """(frames, 3) total measured external force on the person: ground and hands [N]."""
-        return self.feet_force.sum(axis=1) + self.hand_force
-
 
 def _plate(trial: Trial, name: str):
     for plate in trial.plates:
