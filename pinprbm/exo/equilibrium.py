@@ -239,14 +239,13 @@ EXTRAPOLATION = {1: (1.0,), 2: (-1.0, 2.0), 3: (1.0, -3.0, 3.0), 4: (-1.0, 4.0, 
 
 def _extrapolate(history: Sequence[ExoEquilibrium], human_nq: int):
     """The exoskeleton's configuration and multipliers extrapolated from `history`."""
-    weights = EXTRAPOLATION[len(history)]
-    q_exo = sum(w * h.q[human_nq:] for w, h in zip(weights, history, strict=True))
-    multipliers = {
-        name: sum(w * h.equilibrium.multipliers[name]
-                  for w, h in zip(weights, history, strict=True))
-        for name in history[-1].equilibrium.multipliers
-    }
-    return q_exo, multipliers
+    weights = np.array(EXTRAPOLATION[len(history)])
+    q_exo = weights @ np.array([h.q[human_nq:] for h in history])
+    names = list(history[-1].equilibrium.multipliers)
+    stacked = np.array([np.concatenate([h.equilibrium.multipliers[name] for name in names])
+                        for h in history])
+    sizes = np.cumsum([history[-1].equilibrium.multipliers[name].size for name in names])[:-1]
+    return q_exo, dict(zip(names, np.split(weights @ stacked, sizes), strict=True))
 
 
 def _rearward_bow(nodes: list[np.ndarray]) -> float:

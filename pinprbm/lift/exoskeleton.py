@@ -71,6 +71,8 @@ class TrialExoskeleton:
         self.results: list[ExoEquilibrium | None] = []
         self._hardware = [(h.human_frame, h.mass, np.array(h.com))
                           for h in self.assembly.fitting.hardware]
+        self._columns = {interface.name: [f"exo_{interface.name}_{axis}" for axis in AXES]
+                         for interface in self.assembly.interfaces}
 
     def solve_frame(self, q_human: np.ndarray, frame_index: int) -> ExoFrameResult:
         """Solve the exoskeleton on `q_human`; return its wrenches on the human and columns."""
@@ -105,8 +107,7 @@ class TrialExoskeleton:
             point = ev.placement(interface.point.frame).translation.copy()
             if result is not None:
                 wrenches.append(ExternalWrench(interface.human_frame, wrench, point))
-            for axis, value in zip(AXES, wrench, strict=True):
-                columns[f"exo_{interface.name}_{axis}"] = float(value)
+            columns.update(zip(self._columns[interface.name], wrench.tolist(), strict=True))
         for frame, mass, centre in self._hardware:
             placement = ev.placement(frame)
             weight = mass * assembly.model.gravity.linear

@@ -12,22 +12,39 @@ receives -S^T y and point b +S^T y; a string's tension is y >= 0 [N].
 
 from __future__ import annotations
 
+import math
 from abc import ABC, abstractmethod
 
 import numpy as np
 
 from ..errors import InvalidInputError
 from ..validation import instance, number, positive, vector
-from .kinematics import Evaluation, Point, load_hessian, pair_load_hessian
+from .kinematics import Curvature, Evaluation, Point
 from .lookup import one_dof_index
 
 AXES = {"x": 0, "y": 1, "z": 2}
 
 
-def _selection(axes: str) -> np.ndarray:
-    if not axes or any(axis not in AXES for axis in axes) or len(set(axes)) != len(axes):
-        raise InvalidInputError(f"axes must be distinct letters of 'xyz', got '{axes}'")
-    return np.eye(3)[[AXES[axis] for axis in axes]]
+class _Axes:
+    """Some world axes: the rows S of the selection matrix, applied without forming it."""
+
+    __slots__ = ("rows",)
+
+    def __init__(self, axes: str):
+        if not axes or any(axis not in AXES for axis in axes) or len(set(axes)) != len(axes):
+            raise InvalidInputError(f"axes must be distinct letters of 'xyz', got '{axes}'")
+        rows = [AXES[axis] for axis in axes]
+        self.rows = slice(0, 3) if rows == [0, 1, 2] else np.array(rows)
+
+    def pick(self, value: np.ndarray) -> np.ndarray:
+        """S value: the axes' rows of a 3-vector or of a 3 x n matrix."""
+        return value[self.rows]
+
+    def spread(self, multiplier: np.ndarray) -> np.ndarray:
+        """S^T multiplier: a 3-vector with the multiplier on the axes and zero elsewhere."""
+        out = np.zeros(3)
+        out[self.rows] = multiplier
+        return out
 
 
 class Constraint(ABC):
@@ -43,8 +60,18 @@ class Constraint(ABC):
 
     def hessian(self, ev: Evaluation, multiplier: np.ndarray) -> np.ndarray:
         """Hessian of multiplier . c over the free joints (zero for linear constraints)."""
-        n = ev.free_v.size
-        return np.zeros((n, n))
+        curvature = Curvature(ev.free_v.size)
+        self.add_curvature(ev, multiplier, curvature)
+        return curvature.matrix()
+
+    def add_curvature(self, ev: Evaluation, multiplier: np.ndarray, curvature: Curvature) -> None:
+        """Add the Hessian of multiplier . c to `curvature` (the solver's way to ask for it).
+
+        Built-in constraints add their point loads; a subclass that implements only
+        :meth:`hessian` has its matrix added.
+        """
+        if type(self).hessian is not Constraint.hessian:
+            curvature.add(self.hessian(ev, multiplier))
 
 
 class PointOnTarget(Constraint):
@@ -62,22 +89,22 @@ class PointOnTarget(Constraint):
     def __init__(self, point: Point, target, axes: str = "xyz", name: str = ""):
         self.point = instance("held point", point, Point)
         self.target = vector(f"target of '{point.frame}'", target, 3, "m")
-        self.select = _selection(axes)
+        self.axes = _Axes(axes)
         self.size = len(axes)
         self.name = name or f"{point.frame}_on_target"
 
     def evaluate(self, ev):
         """See :meth:`Constraint.evaluate`."""
         position, jacobian = ev.point(self.point)
-        return self.select @ (position - self.target), self.select @ jacobian[:3]
+        return self.axes.pick(position - self.target), self.axes.pick(jacobian[:3])
 
-    def hessian(self, ev, multiplier):
-        """See :meth:`Constraint.hessian`."""
-        return load_hessian(ev.point(self.point)[1], -(self.select.T @ multiplier))
+    def add_curvature(self, ev, multiplier, curvature):
+        """See :meth:`Constraint.add_curvature`."""
+        curvature.add_load(ev.point(self.point)[1], self.force(multiplier))
 
     def force(self, multiplier: np.ndarray) -> np.ndarray:
         """Force [N] that holds the point, world axes."""
-        return -(self.select.T @ multiplier)
+        return -self.axes.spread(multiplier)
 
 
 class PointsTogether(Constraint):
@@ -87,7 +114,7 @@ class PointsTogether(Constraint):
 
     def __init__(self, a: Point, b: Point, axes: str = "xyz", name: str = ""):
         self.a, self.b = instance("loop point a", a, Point), instance("loop point b", b, Point)
-        self.select = _selection(axes)
+        self.axes = _Axes(axes)
         self.size = len(axes)
         self.name = name or f"{a.frame}_to_{b.frame}"
 
@@ -95,16 +122,15 @@ class PointsTogether(Constraint):
         """See :meth:`Constraint.evaluate`."""
         p_a, j_a = ev.point(self.a)
         p_b, j_b = ev.point(self.b)
-        return self.select @ (p_a - p_b), self.select @ (j_a[:3] - j_b[:3])
+        return self.axes.pick(p_a - p_b), self.axes.pick(j_a[:3] - j_b[:3])
 
-    def hessian(self, ev, multiplier):
-        """See :meth:`Constraint.hessian`."""
-        force = self.select.T @ multiplier
-        return pair_load_hessian(ev.point(self.a)[1], ev.point(self.b)[1], -force)
+    def add_curvature(self, ev, multiplier, curvature):
+        """See :meth:`Constraint.add_curvature`."""
+        curvature.add_pair(ev.point(self.a)[1], ev.point(self.b)[1], self.force(multiplier))
 
     def force(self, multiplier: np.ndarray) -> np.ndarray:
         """Force [N] that point a receives (point b receives the opposite), world axes."""
-        return -(self.select.T @ multiplier)
+        return -self.axes.spread(multiplier)
 
 
 class FrameAngle(Constraint):
@@ -171,7 +197,7 @@ class StringConstraint(Constraint):
         p_a, j_a = ev.point(self.a)
         p_b, j_b = ev.point(self.b)
         span = p_a - p_b
-        length = float(np.linalg.norm(span))
+        length = math.sqrt(float(span @ span))
         if length < 1e-9:
             raise InvalidInputError(f"string '{self.name}': its two ends coincide")
         return span / length, length, j_a, j_b
@@ -181,17 +207,14 @@ class StringConstraint(Constraint):
         direction, length, j_a, j_b = self._geometry(ev)
         return np.array([length - self.rest_length]), (direction @ (j_a[:3] - j_b[:3]))[None, :]
 
-    def hessian(self, ev, multiplier):
-        """See :meth:`Constraint.hessian`."""
+    def add_curvature(self, ev, multiplier, curvature):
+        """See :meth:`Constraint.add_curvature`."""
         direction, length, j_a, j_b = self._geometry(ev)
         tension = float(multiplier[0])
         relative = j_a[:3] - j_b[:3]
         transverse = relative - np.outer(direction, direction @ relative)
-        pull = tension * direction
-        return (
-            tension / length * (relative.T @ transverse)
-            + pair_load_hessian(j_a, j_b, -pull)
-        )
+        curvature.add(tension / length * (relative.T @ transverse))
+        curvature.add_pair(j_a, j_b, -tension * direction)
 
     def force_on_a(self, ev: Evaluation, tension: float) -> np.ndarray:
         """Force [N] on point a for a tension [N] (b receives the opposite), world axes."""

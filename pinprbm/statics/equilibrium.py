@@ -20,6 +20,7 @@ to stop there. The minimum eigenvalue of the reduced Hessian is always reported.
 from __future__ import annotations
 
 import copy
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -30,7 +31,7 @@ import proxsuite
 from ..errors import InvalidInputError, NotConvergedError
 from ..validation import instance, positive, positive_integer
 from .constraints import Constraint, LinearConstraint
-from .kinematics import Evaluation
+from .kinematics import Curvature, Evaluation
 from .lookup import one_dof_index
 from .model_order import is_depth_first
 from .parts import ModelParts
@@ -147,7 +148,6 @@ class EquilibriumProblem:
                 "pinprbm.statics.model_order.depth_first(model)"
             )
         self.model = model
-        self.frame_ids: dict[str, int] = {}
         indices = sorted(
             (*one_dof_index(model, name)[::-1], name) for name in dict.fromkeys(free_joints)
         )
@@ -186,24 +186,22 @@ class EquilibriumProblem:
         are paid once): solve one after the other, not at the same time.
         """
         problem = copy.copy(self)
-        problem.frame_ids = self.frame_ids
         problem._set(terms, constraints)
         return problem
 
     def evaluation(self, q: np.ndarray) -> Evaluation:
         """Kinematics of `q` for this problem's free joints."""
-        return Evaluation(self.parts, q, self.free_q, self.free_v, self.frame_ids)
+        return Evaluation(self.parts, q, self.free_q, self.free_v)
 
     def potential(self, ev: Evaluation) -> tuple[float, np.ndarray, np.ndarray]:
         """Energy [J], gradient and Hessian over the free joints at `ev`."""
         n = self.free_v.size
-        energy, gradient, hessian = 0.0, np.zeros(n), np.zeros((n, n))
+        energy, gradient, curvature = 0.0, np.zeros(n), Curvature(n)
         for term in self.terms:
-            value, term_gradient, term_hessian = term.evaluate(ev)
+            value, term_gradient = term.add_to(ev, curvature)
             energy += value
             gradient += term_gradient
-            hessian += term_hessian
-        return energy, gradient, hessian
+        return energy, gradient, curvature.matrix()
 
     def with_free(self, q: np.ndarray, x: np.ndarray) -> np.ndarray:
         """Copy of `q` with the free joints set to `x`."""
@@ -270,11 +268,12 @@ def _split(problem: EquilibriumProblem, y_eq: np.ndarray, z_in: np.ndarray):
 
 
 def _lagrangian_hessian(problem, lin: _Linearisation, multipliers: dict[str, np.ndarray]):
-    hessian = lin.hessian.copy()
+    curvature = Curvature(lin.gradient.size, lin.hessian)
     for constraint in problem.constraints:
         y = multipliers[constraint.name]
-        if np.any(y):
-            hessian += constraint.hessian(lin.ev, y)
+        if y.any():
+            constraint.add_curvature(lin.ev, y, curvature)
+    hessian = curvature.matrix()
     return 0.5 * (hessian + hessian.T)
 
 
@@ -416,10 +415,11 @@ def _kkt_step(hessian, lin, rhs_eq, high_in, active):
             solution = np.linalg.solve(kkt, right)
         except np.linalg.LinAlgError:
             return None
-        if not np.all(np.isfinite(solution)) or np.linalg.norm(kkt @ solution - right) > 1e-9 * (
-            1.0 + np.linalg.norm(right)
-        ):
-            return None  # singular KKT matrix (dependent constraint rows): leave it to proxsuite
+        error = kkt @ solution - right
+        # A singular KKT matrix (dependent constraint rows) gives a large or non-finite
+        # error (the comparison is then False): leave the step to proxsuite.
+        if not float(error @ error) <= (1e-9 * (1.0 + math.sqrt(float(right @ right)))) ** 2:
+            return None
         step, multipliers = solution[:n], solution[n:]
     z_in = np.zeros(lin.c_in.size)
     z_in[active] = multipliers[lin.c_eq.size:]
@@ -442,22 +442,29 @@ def _convexify(
     Returns:
         The convex Hessian and r.
     """
-    n = hessian.shape[0]
-    scale = max(1.0, float(np.max(np.abs(np.diag(hessian)), initial=1.0)))
-    floor = 1e-12 * scale * np.eye(n)
-    convex, weight = hessian, 0.0
+    scale = max(1.0, float(np.abs(hessian.diagonal()).max(initial=1.0)))
+    floor = 1e-12 * scale
+    base, weight = hessian, 0.0
     if j_eq.shape[0]:
         gram = j_eq.T @ j_eq
-        unit = scale / max(1e-12, float(np.max(np.diag(gram))))
+        unit = scale / max(1e-12, float(gram.diagonal().max()))
         for factor in (1.0, 1e1, 1e2) if escalate else (1.0,):
             weight = factor * unit
-            convex = hessian + weight * gram
-            if _positive_definite(convex + floor):
-                return convex + floor, weight
+            base = hessian + weight * gram
+            convex = _shifted(base, floor)
+            if _positive_definite(convex):
+                return convex, weight
     shift = 0.0
-    while not _positive_definite(convex + shift * np.eye(n) + floor):
+    while not _positive_definite(convex := _shifted(base, shift + floor)):
         shift = max(2.0 * shift, 1e-6 * scale)
-    return convex + shift * np.eye(n) + floor, weight
+    return convex, weight
+
+
+def _shifted(matrix: np.ndarray, shift: float) -> np.ndarray:
+    """A copy of the square `matrix` plus `shift` times the identity."""
+    out = matrix.copy()
+    out.flat[:: out.shape[0] + 1] += shift
+    return out
 
 
 def _positive_definite(matrix: np.ndarray) -> bool:
@@ -492,17 +499,19 @@ class _Stability:
         return self.basis @ np.linalg.eigh(self.reduced)[1][:, 0]
 
 
-def _stability(problem, lin, multipliers, y_in, bound_multipliers, x, lower, upper, tol):
+def _stability(state: _Iterate, tol: float) -> _Stability:
     """The Lagrangian Hessian on the active constraints' null space and its least eigenvalue."""
-    n = x.size
-    hessian = _lagrangian_hessian(problem, lin, multipliers)
+    lin, n = state.lin, state.x.size
+    hessian = _lagrangian_hessian(state.problem, lin, state.y)
     active = [lin.j_eq]
-    active_in = (y_in > tol) | (lin.c_in > -1e-9)
-    active.append(lin.j_in[active_in])
-    at_bound = (np.abs(bound_multipliers) > tol) | (x <= lower + 1e-12) | (x >= upper - 1e-12)
+    if lin.c_in.size:
+        active.append(lin.j_in[(state.y_in > tol) | (lin.c_in > -1e-9)])
+    at_bound = np.abs(state.bound_y) > tol
+    if state.bounded:
+        at_bound |= (state.x <= state.lower + 1e-12) | (state.x >= state.upper - 1e-12)
     if at_bound.any():
         active.append(np.eye(n)[at_bound])
-    basis = _null_space(np.concatenate(active, axis=0), n)
+    basis = _null_space(np.concatenate(active) if len(active) > 1 else active[0], n)
     if basis.shape[1] == 0:
         return _Stability(None, 0, basis, np.zeros((0, 0)))
     reduced = basis.T @ hessian @ basis
@@ -542,11 +551,10 @@ def solve_equilibrium(
         residual, violation, dual = state.optimality()
         state.history.append(residual)
         state.violations.append(violation)
-        tol = 1e-10 * max(1.0, float(np.max(np.abs(np.diag(state.lin.hessian)), initial=1.0)))
+        tol = 1e-10 * max(1.0, float(np.abs(state.lin.hessian.diagonal()).max(initial=1.0)))
         stationary = residual <= options.tolerance and dual <= options.tolerance
         if stationary and violation <= options.constraint_tolerance:
-            found = _stability(problem, state.lin, state.y, state.y_in, state.bound_y, state.x,
-                               state.lower, state.upper, tol)
+            found = _stability(state, tol)
             min_eig, motions = found.min_eigenvalue, found.motions
             if motions == 0:
                 return state.result(iteration, residual, violation, None, True, 0)
@@ -590,9 +598,11 @@ class _Iterate:
     history: list[float] = field(default_factory=list)
     violations: list[float] = field(default_factory=list)
     y: dict[str, np.ndarray] = field(init=False)  # views of y_eq and y_in by constraint name
+    bounded: bool = field(init=False)  # whether any free joint has a finite bound
 
     def __post_init__(self):
         self.y = _split(self.problem, self.y_eq, self.y_in)
+        self.bounded = bool(np.isfinite(self.lower).any() or np.isfinite(self.upper).any())
 
     @classmethod
     def start(cls, problem, q, options, multipliers) -> _Iterate:
@@ -631,7 +641,7 @@ class _Iterate:
             dual = float(np.max(np.abs(self.bound_y) * np.where(self.bound_y != 0.0, gap, 0.0)))
         if y_in.size:
             dual = max(dual, float(np.max(-y_in)), float(np.max(np.abs(y_in * lin.c_in))))
-        return float(np.linalg.norm(stationarity)), _violation(lin), max(dual, 0.0)
+        return math.sqrt(float(stationarity @ stationarity)), _violation(lin), max(dual, 0.0)
 
     def stalled(self, window: int = 5) -> bool:
         """Whether the constraint violation fell by less than 1 % over the last steps."""
@@ -729,9 +739,11 @@ def _infeasibility_direction(problem, lin, tol: float) -> np.ndarray | None:
             hessian = hessian + rows.T @ (rows * (value > 0.0)[:, None])
             values[constraint.name] = value
             i_in += constraint.size
+    curvature = Curvature(n, hessian)
     for constraint in problem.constraints:
         if np.any(values[constraint.name]):
-            hessian = hessian + constraint.hessian(lin.ev, values[constraint.name])
+            constraint.add_curvature(lin.ev, values[constraint.name], curvature)
+    hessian = curvature.matrix()
     eigenvalues, vectors = np.linalg.eigh(0.5 * (hessian + hessian.T))
     if eigenvalues[0] >= -tol * 1e-6 or n == 0:
         return None

@@ -25,7 +25,6 @@ import numpy as np
 import pinocchio as pin
 
 from ..validation import instance, vector
-from .lookup import frame_id
 from .parts import ModelParts
 
 
@@ -40,41 +39,87 @@ def frame_point_jacobian(model: pin.Model, data: pin.Data, frame: int) -> np.nda
     return pin.getFrameJacobian(model, data, frame, pin.LOCAL_WORLD_ALIGNED).reshape(6, model.nv)
 
 
-def load_hessian(jacobian: np.ndarray, force: np.ndarray, moment: np.ndarray | None = None):
-    """Hessian of the potential of a dead load at a point, over the Jacobian's columns.
+class Curvature:
+    """A Hessian over the free joints, summed from dead loads at points and symmetric matrices.
+
+    Each dead load at a point adds the coupling term of the module docstring; the couplings of
+    all loads are summed in one product and mirrored once, when :meth:`matrix` is asked for.
+    The terms and constraints of a problem add to one Curvature, so a whole Lagrangian Hessian
+    costs one product and one mirroring rather than one of each per load.
 
     Args:
-        jacobian: 6 x n point Jacobian in world axes (columns of one-DoF joints, in increasing
-            velocity index).
-        force: Dead force f on the point, world axes [N].
-        moment: Dead moment on the body, world axes [N m], or None.
-
-    Returns:
-        Symmetric n x n matrix d^2(-f . p - m . theta)/dq^2 [N m / rad^2 and similar].
+        size: Number of free joints n.
+        matrix: A symmetric n x n matrix to start from (not changed), or None for zero.
     """
-    if not jacobian.any():  # a point that no free joint moves (e.g. on the held human)
-        return np.zeros((jacobian.shape[1], jacobian.shape[1]))
-    linear, angular = jacobian[:3], jacobian[3:]
-    # coupling[a, b] = w_a . (A_b x f) = -w_a . (f x A_b), valid for a upstream of or equal to b.
-    coupling = angular.T @ (pin.skew(force) @ linear)
-    if moment is not None and np.any(moment):
-        coupling += angular.T @ (pin.skew(moment) @ angular)
-    return np.where(_upper_triangle(coupling.shape[0]), coupling, coupling.T)
+
+    __slots__ = ("size", "_angular", "_moved", "_matrix", "_owned")
+
+    def __init__(self, size: int, matrix: np.ndarray | None = None):
+        self.size = size
+        self._angular: list[np.ndarray] = []  # rows w (3 x n) of each load's point
+        self._moved: list[np.ndarray] = []  # f x A (3 x n) of each load (m x w for a moment)
+        self._matrix = matrix
+        self._owned = False  # whether _matrix is this object's own array
+
+    def add(self, matrix: np.ndarray, block=None) -> None:
+        """Add a symmetric matrix: n x n, or the sub-block `block` (an ``np.ix_`` index)."""
+        if not self._owned:
+            n = self.size
+            self._matrix = np.zeros((n, n)) if self._matrix is None else self._matrix.copy()
+            self._owned = True
+        if block is None:
+            self._matrix += matrix
+        else:
+            self._matrix[block] += matrix
+
+    def add_load(self, jacobian: np.ndarray, force: np.ndarray,
+                 moment: np.ndarray | None = None) -> None:
+        """Add the Hessian of the potential of a dead load at a point.
+
+        Args:
+            jacobian: 6 x n point Jacobian in world axes (columns of one-DoF joints, in
+                increasing velocity index).
+            force: Dead force f on the point, world axes [N].
+            moment: Dead moment on the body, world axes [N m], or None.
+        """
+        if not jacobian.flags.writeable and not jacobian.any():
+            return  # the shared zero Jacobian of a point no free joint moves
+        angular = jacobian[3:]
+        self._angular.append(angular)
+        self._moved.append(pin.skew(force) @ jacobian[:3])
+        if moment is not None and moment.any():
+            self._angular.append(angular)
+            self._moved.append(pin.skew(moment) @ angular)
+
+    def add_pair(self, jacobian_a: np.ndarray, jacobian_b: np.ndarray,
+                 force_on_a: np.ndarray) -> None:
+        """Add equal and opposite dead forces on two points (a bushing, a loop, a string).
+
+        `force_on_a` [N] acts on point a and its opposite on point b.
+        """
+        self.add_load(jacobian_a, force_on_a)
+        self.add_load(jacobian_b, -force_on_a)
+
+    def matrix(self) -> np.ndarray:
+        """The summed Hessian (a new n x n array)."""
+        if not self._moved:
+            return np.zeros((self.size, self.size)) if self._matrix is None else self._matrix.copy()
+        # coupling[a, b] = sum over loads of w_a . (f x A_b), valid for a upstream of or equal
+        # to b: one product of the stacked rows, then the upper triangle mirrored.
+        if len(self._moved) == 1:
+            coupling = self._angular[0].T @ self._moved[0]
+        else:
+            coupling = np.concatenate(self._angular).T @ np.concatenate(self._moved)
+        out = np.where(_upper_triangle(self.size), coupling, coupling.T)
+        if self._matrix is not None:
+            out += self._matrix
+        return out
 
 
 @functools.lru_cache(maxsize=64)
 def _upper_triangle(n: int) -> np.ndarray:
     """Boolean mask of the upper triangle (diagonal included) of an n x n matrix."""
     return np.triu(np.ones((n, n), dtype=bool))
-
-
-def pair_load_hessian(jacobian_a: np.ndarray, jacobian_b: np.ndarray, force_on_a: np.ndarray):
-    """Hessian of equal and opposite dead forces on two points, over the Jacobians' columns.
-
-    `force_on_a` acts on point a and its opposite on point b (a bushing, a loop closure, a
-    string).
-    """
-    return load_hessian(jacobian_a, force_on_a) + load_hessian(jacobian_b, -force_on_a)
 
 
 def planar_angle(rotation: np.ndarray) -> float:
@@ -118,14 +163,7 @@ class Evaluation:
         free_v: Their velocity indices, increasing.
     """
 
-    def __init__(
-        self,
-        parts: ModelParts,
-        q: np.ndarray,
-        free_q: np.ndarray,
-        free_v: np.ndarray,
-        frame_ids: dict[str, int] | None = None,
-    ):
+    def __init__(self, parts: ModelParts, q: np.ndarray, free_q: np.ndarray, free_v: np.ndarray):
         self.parts = parts
         self.model = parts.model
         self.q = q
@@ -135,23 +173,16 @@ class Evaluation:
         self._points: dict[Point, tuple[np.ndarray, np.ndarray]] = {}
         self._memos: dict[object, object] = {}
         self._attach: dict[int, tuple[np.ndarray, np.ndarray] | None] = {}
-        self._frame_ids = {} if frame_ids is None else frame_ids
 
     def current(self) -> None:
         """Make the parts' data hold this evaluation's kinematics (after another one ran)."""
         if self.parts.serial != self._serial:
             self._serial = self.parts.evaluate(self.q)
 
-    def frame(self, name: str) -> int:
-        """Id of frame `name` in the whole model (memoised; unknown names list the known)."""
-        if name not in self._frame_ids:
-            self._frame_ids[name] = frame_id(self.model, name)
-        return self._frame_ids[name]
-
     def placement(self, name: str) -> pin.SE3:
         """World placement of frame `name`."""
         self.current()
-        index, local = self.parts.frame_place(self.frame(name))
+        index, local = self.parts.locate(name)
         return self.parts.parts[index].data.oMf[local]
 
     def rotation(self, name: str) -> np.ndarray:
@@ -197,26 +228,47 @@ class Evaluation:
         return self._memos[owner]
 
     def point(self, point: Point) -> tuple[np.ndarray, np.ndarray]:
-        """Position [m] (3,) and Jacobian (6 x n_free) of `point` in world axes."""
-        key = point  # identity: the cache holds the point, so its id is not reused
-        if key not in self._points:
-            self.current()
-            index, local = self.parts.frame_place(self.frame(point.frame))
-            part = self.parts.parts[index]
-            placement = part.data.oMf[local]
-            origin = placement.translation
-            position = origin if point._at_origin else origin + placement.rotation @ point.offset
+        """Position [m] (3,) and Jacobian (6 x n_free) of `point` in world axes.
+
+        Both stay this evaluation's own (another evaluation does not change them); the
+        Jacobian of a point that no free joint moves is a read-only zero array.
+        """
+        found = self._points.get(point)  # by identity: the cache holds the point
+        if found is None:
+            found = self._points[point] = self._point(point)
+        return found
+
+    def _point(self, point: Point) -> tuple[np.ndarray, np.ndarray]:
+        self.current()
+        index, local = self.parts.locate(point.frame)
+        part = self.parts.parts[index]
+        placement = part.data.oMf[local]
+        origin = placement.translation  # a view of the part's data
+        position = origin.copy() if point._at_origin else origin + placement.rotation @ point.offset
+        above = self.attachment(index)
+        if not part.columns.size:
+            if above is None:
+                return position, self._still()
+            return position, moved_jacobian(above[1], above[0], position)
+        own = frame_point_jacobian(part.model, part.data, local)
+        if part.spans_all:  # the part's joints are all the free joints, in order
+            jacobian = own
+        else:
             jacobian = np.zeros((6, self.free_v.size))
-            if part.columns.size:
-                own = frame_point_jacobian(part.model, part.data, local)
-                jacobian[:, part.column_index] = own[:, part.local_index]
-                if not point._at_origin:
-                    jacobian[:3] -= pin.skew(position - origin) @ jacobian[3:]
-            above = self.attachment(index)
-            if above is not None:
-                jacobian += moved_jacobian(above[1], above[0], position)
-            self._points[key] = (position, jacobian)
-        return self._points[key]
+            jacobian[:, part.column_index] = own[:, part.local_index]
+        if not point._at_origin:
+            jacobian[:3] -= pin.skew(position - origin) @ jacobian[3:]
+        if above is not None:
+            jacobian += moved_jacobian(above[1], above[0], position)
+        return position, jacobian
+
+    def _still(self) -> np.ndarray:
+        """The (read-only, shared) zero Jacobian of points that no free joint moves."""
+        still = self._memos.get(Evaluation._still)
+        if still is None:
+            still = self._memos[Evaluation._still] = np.zeros((6, self.free_v.size))
+            still.flags.writeable = False
+        return still
 
 
 def moved_jacobian(jacobian: np.ndarray, origin: np.ndarray, point: np.ndarray) -> np.ndarray:

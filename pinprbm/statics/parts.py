@@ -25,6 +25,8 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
+from .lookup import frame_id
+
 #: Largest number of degrees of freedom of one part: its Data takes about 16 MB.
 MAX_PART_DOFS = 64
 
@@ -46,6 +48,9 @@ class Part:
         local_v: Their velocity indices in the part's model.
         column_index: `columns` as a slice where they are contiguous (faster indexing).
         local_index: `local_v` likewise.
+        q_slice: `q_index` as a slice where it is contiguous (faster indexing).
+        spans_all: Whether the part's joints are all the free joints, in their order (its
+            Jacobians are then the free joints' Jacobians as they are).
         evaluations: How often its kinematics were computed (a held part: once per posture).
     """
 
@@ -61,10 +66,13 @@ class Part:
     local_v: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
     column_index: slice | np.ndarray = field(default_factory=lambda: slice(0, 0), repr=False)
     local_index: slice | np.ndarray = field(default_factory=lambda: slice(0, 0), repr=False)
+    spans_all: bool = False
+    q_slice: slice | np.ndarray = field(init=False, repr=False)
     evaluations: int = 0
 
     def __post_init__(self):
         self.data = self.model.createData()
+        self.q_slice = _as_slice(self.q_index)
 
 
 def _as_slice(indices: np.ndarray) -> slice | np.ndarray:
@@ -208,21 +216,31 @@ class ModelParts:
             part.local_v = np.array([lv for _, lv in own], dtype=int)
             part.column_index = _as_slice(part.columns)
             part.local_index = _as_slice(part.local_v)
+            whole = slice(0, free_v.size)
+            part.spans_all = bool(
+                part.columns.size == free_v.size == part.model.nv
+                and isinstance(part.column_index, slice) and part.column_index == whole
+                and isinstance(part.local_index, slice) and part.local_index == whole
+            )
         self._last_q: list[np.ndarray | None] = [None] * len(self.parts)
-        self._frame_places: dict[int, tuple[int, int]] = {}
+        self._frame_places: dict[str, tuple[int, int]] = {}
         self.serial = 0
 
-    def frame_place(self, frame: int) -> tuple[int, int]:
-        """(part index, frame id in the part's model) of frame id `frame` of the model."""
-        place = self._frame_places.get(frame)
+    def locate(self, name: str) -> tuple[int, int]:
+        """(part index, frame id in the part's model) of the model's frame `name` (memoised).
+
+        Raises:
+            NotFoundError: No frame of that name (the known ones are listed).
+        """
+        place = self._frame_places.get(name)
         if place is None:
+            frame = frame_id(self.model, name)
             if len(self.parts) == 1:
                 place = (0, frame)
             else:
                 part = self.joint_place[self.model.frames[frame].parentJoint][0]
-                local = self.parts[part].model.getFrameId(self.model.frames[frame].name)
-                place = (part, local)
-            self._frame_places[frame] = place
+                place = (part, self.parts[part].model.getFrameId(name))
+            self._frame_places[name] = place
         return place
 
     def evaluate(self, q: np.ndarray) -> int:
@@ -236,20 +254,20 @@ class ModelParts:
         self.serial += 1
         changed = [False] * len(self.parts)
         for index, part in enumerate(self.parts):
-            q_part = q[part.q_index]
+            q_part = q[part.q_slice]
+            last = self._last_q[index]
+            same = last is not None and not (q_part != last).any()
             if part.parent >= 0:
-                if not changed[part.parent] and self._last_q[index] is not None and (
-                    np.array_equal(q_part, self._last_q[index])
-                ):
+                if same and not changed[part.parent]:
                     continue
                 parent = self.parts[part.parent]
                 local = self.joint_place[part.parent_joint][1]
                 part.model.jointPlacements[1] = parent.data.oMi[local] * part.top_placement
-            elif self._last_q[index] is not None and np.array_equal(q_part, self._last_q[index]):
+            elif same:
                 continue
             pin.computeJointJacobians(part.model, part.data, q_part)
             pin.updateFramePlacements(part.model, part.data)
             part.evaluations += 1
-            self._last_q[index] = q_part
+            self._last_q[index] = q_part.copy()
             changed[index] = True
         return self.serial

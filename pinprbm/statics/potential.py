@@ -3,12 +3,13 @@
 Each term gives its energy U [J], gradient dU/dx and Hessian d^2U/dx^2 over the free joints'
 coordinates x (one-DoF joints: [rad] or [m]). Static equilibrium is a stationary point of
 their sum subject to the constraints; the Hessian holds the spring stiffness and the load
-(geometric) stiffness of gravity, dead loads and bushings.
+(geometric) stiffness of gravity, dead loads and bushings. The solver has each term add its
+Hessian to one :class:`~pinprbm.statics.kinematics.Curvature`, which sums the point loads of
+all terms in one product.
 """
 
 from __future__ import annotations
 
-from abc import ABC, abstractmethod
 from collections.abc import Sequence
 
 import numpy as np
@@ -16,17 +17,38 @@ import pinocchio as pin
 
 from ..errors import InvalidInputError
 from ..validation import instance, vector
-from .kinematics import Evaluation, Point, load_hessian, moved_jacobian, pair_load_hessian
+from .kinematics import Curvature, Evaluation, Point, moved_jacobian
 from .lookup import one_dof_index
 from .springs import SpringJoint
 
 
-class PotentialTerm(ABC):
-    """One term of the potential energy."""
+class PotentialTerm:
+    """One term of the potential energy.
 
-    @abstractmethod
+    A subclass implements :meth:`add_to` (its Hessian added to a curvature, the faster way
+    for point loads) or :meth:`evaluate` (its Hessian as a matrix), or both.
+    """
+
+    def __init_subclass__(cls, **kwargs):
+        super().__init_subclass__(**kwargs)
+        if cls.evaluate is PotentialTerm.evaluate and cls.add_to is PotentialTerm.add_to:
+            raise TypeError(f"potential term {cls.__name__} must implement evaluate or add_to")
+
     def evaluate(self, ev: Evaluation):
         """Return (U [J], gradient (n,), Hessian (n, n)) over the free joints of `ev`."""
+        curvature = Curvature(ev.free_v.size)
+        energy, gradient = self.add_to(ev, curvature)
+        return energy, gradient, curvature.matrix()
+
+    def add_to(self, ev: Evaluation, curvature: Curvature) -> tuple[float, np.ndarray]:
+        """Add the term's Hessian over the free joints of `ev` to `curvature`.
+
+        Returns:
+            (U [J], gradient (n,)).
+        """
+        energy, gradient, hessian = self.evaluate(ev)
+        curvature.add(hessian)
+        return energy, gradient
 
 
 class Springs(PotentialTerm):
@@ -48,13 +70,14 @@ class Springs(PotentialTerm):
         """Spring torques k (q - q_rest) [N m or N], one per spring."""
         return self.stiffness * (q[self.index_q] - self.rest)
 
-    def evaluate(self, ev):
-        """See :meth:`PotentialTerm.evaluate`."""
+    def add_to(self, ev, curvature):
+        """See :meth:`PotentialTerm.add_to`."""
         springs, columns, hessian = self._on_free_joints(ev.free_v)
         deflection = ev.q[self.index_q] - self.rest
         gradient = np.zeros(ev.free_v.size)
         gradient[columns] = self.stiffness[springs] * deflection[springs]
-        return 0.5 * float(self.stiffness @ deflection**2), gradient, hessian
+        curvature.add(hessian)
+        return 0.5 * float(self.stiffness @ deflection**2), gradient
 
     def _on_free_joints(self, free_v: np.ndarray):
         """The springs on free joints, their columns among those, and their Hessian.
@@ -80,66 +103,56 @@ class Gravity(PotentialTerm):
     """Gravity on every body of the model (``model.gravity``), part by part.
 
     Within a part (:mod:`pinprbm.statics.parts`), Pinocchio's generalised gravity and its
-    derivatives
-    give the weight of the part's own bodies on the part's own joints. On the free joints above
-    a part, its weight is a dead load M g at its centre of mass c(q): gradient -J_c^T M g and
-    the Hessian of :func:`~pinprbm.statics.kinematics.load_hessian`, with the part's centre-of-mass
-    Jacobian in the columns of its own joints (no rotation) and c moved as a point of the joint
-    the part hangs from in the columns above. That formula holds because every joint above a
-    part is upstream of all of the part's joints.
+    derivatives give the weight of the part's own bodies on the part's own joints. On the free
+    joints above a part, its weight is a dead load M g at its centre of mass c(q): gradient
+    -J_c^T M g and the Hessian of a dead load (:class:`~pinprbm.statics.kinematics.Curvature`),
+    with the part's centre-of-mass Jacobian in the columns of its own joints (no rotation) and c
+    moved as a point of the joint the part hangs from in the columns above. That formula holds
+    because every joint above a part is upstream of all of the part's joints.
     """
 
     def __init__(self):
         self._data: dict[int, pin.Data] = {}
-        self._held_energy: dict[int, tuple[np.ndarray, float]] = {}
         self._masses: dict[int, float] = {}
 
-    def evaluate(self, ev):
-        """See :meth:`PotentialTerm.evaluate`."""
+    def add_to(self, ev, curvature):
+        """See :meth:`PotentialTerm.add_to`."""
         ev.current()
-        n = ev.free_v.size
-        energy, gradient, hessian = 0.0, np.zeros(n), np.zeros((n, n))
-        gravity = ev.model.gravity.linear
+        energy, gradient = 0.0, np.zeros(ev.free_v.size)
         for index, part in enumerate(ev.parts.parts):
+            # The parts' kinematics hold the world placements the energy needs.
+            energy += pin.computePotentialEnergy(part.model, part.data)
+            above = ev.attachment(index)
+            own = part.columns
+            if not own.size and above is None:  # nothing here moves
+                continue
             data = self._data.get(id(part))
             if data is None:
                 data = self._data[id(part)] = part.model.createData()
-            q = ev.q[part.q_index]
-            above = ev.attachment(index)
-            own, local = part.columns, part.local_v
-            if not own.size and above is None:  # nothing here moves: a constant energy
-                energy += self._constant_energy(part, data, q)
-                continue
-            energy += float(pin.computePotentialEnergy(part.model, data, q))
+            q = ev.q[part.q_slice]
+            local = part.local_v
             if own.size:
-                gradient[own] += pin.computeGeneralizedGravity(part.model, data, q)[local]
+                # The pass also leaves the generalised gravity in data.g.
                 derivative = pin.computeGeneralizedGravityDerivatives(part.model, data, q)
                 derivative = derivative.reshape(part.model.nv, -1)
                 if local.size != part.model.nv:
                     derivative = derivative[np.ix_(local, local)]
-                block = np.ix_(own, own) if own.size < n else slice(None)
-                hessian[block] += 0.5 * (derivative + derivative.T)
+                curvature.add(0.5 * (derivative + derivative.T),
+                              None if part.spans_all else np.ix_(own, own))
+                gradient[own] += data.g[local]
             mass = self._masses.get(id(part))
             if mass is None:
                 mass = self._masses[id(part)] = pin.computeTotalMass(part.model)
             if above is not None and mass > 0.0:
-                weight = mass * gravity
-                jacobian = moved_jacobian(above[1], above[0],
-                                          pin.centerOfMass(part.model, data, q))
+                weight = mass * ev.model.gravity.linear
+                # Its kinematics pass also leaves the centre of mass in data.com[0].
+                com_jacobian = pin.jacobianCenterOfMass(part.model, data, q).reshape(3, -1)
+                jacobian = moved_jacobian(above[1], above[0], data.com[0])
                 gradient -= jacobian[:3].T @ weight
                 if own.size:
-                    com_jacobian = pin.jacobianCenterOfMass(part.model, data, q).reshape(3, -1)
                     jacobian[:3, own] = com_jacobian[:, local]
-                hessian += load_hessian(jacobian, weight)
-        return energy, gradient, hessian
-
-    def _constant_energy(self, part, data: pin.Data, q: np.ndarray) -> float:
-        """Energy [J] of a part that no free joint moves, recomputed only when `q` changes."""
-        cached = self._held_energy.get(id(part))
-        if cached is None or not np.array_equal(cached[0], q):
-            cached = (q, float(pin.computePotentialEnergy(part.model, data, q)))
-            self._held_energy[id(part)] = cached
-        return cached[1]
+                curvature.add_load(jacobian, weight)
+        return float(energy), gradient
 
 
 class DeadLoad(PotentialTerm):
@@ -160,8 +173,8 @@ class DeadLoad(PotentialTerm):
         self.force = vector(f"force on '{point.frame}'", force, 3, "N")
         self.moment = vector(f"moment on '{point.frame}'", moment, 3, "N m")
 
-    def evaluate(self, ev):
-        """See :meth:`PotentialTerm.evaluate`."""
+    def add_to(self, ev, curvature):
+        """See :meth:`PotentialTerm.add_to`."""
         position, jacobian = ev.point(self.point)
         angular = jacobian[3:]
         energy = -float(self.force @ position)
@@ -174,7 +187,8 @@ class DeadLoad(PotentialTerm):
                 )
             energy -= float(self.moment @ (angular @ ev.q[ev.free_q]))
         gradient = -(jacobian[:3].T @ self.force) - angular.T @ self.moment
-        return energy, gradient, load_hessian(jacobian, self.force, self.moment)
+        curvature.add_load(jacobian, self.force, self.moment)
+        return energy, gradient
 
 
 class Bushing(PotentialTerm):
@@ -203,14 +217,14 @@ class Bushing(PotentialTerm):
         """Force [N] the bushing applies to point a (the opposite acts on b), world axes."""
         return -self.stiffness * (ev.point(self.a)[0] - ev.point(self.b)[0])
 
-    def evaluate(self, ev):
-        """See :meth:`PotentialTerm.evaluate`."""
+    def add_to(self, ev, curvature):
+        """See :meth:`PotentialTerm.add_to`."""
         p_a, j_a = ev.point(self.a)
         p_b, j_b = ev.point(self.b)
         error = p_a - p_b
         pull = self.stiffness * error
         relative = j_a[:3] - j_b[:3]
-        hessian = relative.T @ (self.stiffness[:, None] * relative)
-        hessian += pair_load_hessian(j_a, j_b, -pull)
-        return 0.5 * float(error @ pull), relative.T @ pull, hessian
+        curvature.add(relative.T @ (self.stiffness[:, None] * relative))
+        curvature.add_pair(j_a, j_b, -pull)
+        return 0.5 * float(error @ pull), relative.T @ pull
 

@@ -5,10 +5,15 @@ import pinocchio as pin
 import pytest
 
 from pinprbm.beams.prbm import BeamProperties, add_prbm
-from pinprbm.statics.constraints import PointOnTarget, PointsTogether, StringConstraint
-from pinprbm.statics.equilibrium import EquilibriumProblem
-from pinprbm.statics.kinematics import Point
-from pinprbm.statics.potential import Bushing, DeadLoad
+from pinprbm.statics.constraints import (
+    Constraint,
+    PointOnTarget,
+    PointsTogether,
+    StringConstraint,
+)
+from pinprbm.statics.equilibrium import EquilibriumProblem, _lagrangian_hessian, _linearise
+from pinprbm.statics.kinematics import Curvature, Point
+from pinprbm.statics.potential import Bushing, DeadLoad, PotentialTerm
 
 STEP = 1e-6
 
@@ -197,3 +202,80 @@ def test_beams_on_an_earlier_branch_are_reordered_depth_first():
         assert d_new.oMf[i].translation == pytest.approx(d_old.oMf[i].translation)
     mass = sum(i.mass for i in model.inertias)
     assert sum(i.mass for i in ordered.inertias) == pytest.approx(mass)
+
+
+class _MatrixOnlyLoop(PointsTogether):
+    """A constraint of one's own that gives its curvature as a matrix only (the public way)."""
+
+    def add_curvature(self, ev, multiplier, curvature):
+        Constraint.add_curvature(self, ev, multiplier, curvature)  # the base: via hessian()
+
+    def hessian(self, ev, multiplier):
+        inner = Curvature(ev.free_v.size)
+        PointsTogether.add_curvature(self, ev, multiplier, inner)
+        return inner.matrix()
+
+
+class _MatrixOnlyLoad(PotentialTerm):
+    """A potential term of one's own that implements evaluate alone."""
+
+    def __init__(self, load):
+        self.load = load
+
+    def evaluate(self, ev):
+        return self.load.evaluate(ev)
+
+
+def test_lagrangian_hessian_of_many_loads_matches_finite_differences(setup):
+    """All terms and constraints summed in one curvature: the Hessian of U + y . c by FD.
+
+    A term and a constraint of one's own that give only matrices (evaluate, hessian) are
+    added too, so dropping them, or a sign in the stacked product, fails here.
+    """
+    model, first, second, q = setup
+    a = Point(second.tip_frame, [0.0, 0.01, 0.0])
+    b = Point(first.node_frames[5])
+    c = Point(first.node_frames[2], [0.02, 0.0, -0.01])
+    constraints = [PointOnTarget(a, [0.3, 0.2, -0.1], axes="xz", name="target"),
+                   _MatrixOnlyLoop(b, c, name="loop"), StringConstraint(a, c, 0.2, name="string")]
+    terms = [*energy_terms(first, second)[1:],
+             _MatrixOnlyLoad(DeadLoad(Point(second.tip_frame, [0.01, -0.02, 0.03]),
+                                      [3.0, -20.0, 7.0]))]
+    problem = EquilibriumProblem(model, ("slider", *first.joints, *second.joints),
+                                 first.springs + second.springs, terms=terms,
+                                 constraints=constraints)
+    multipliers = {"target": np.array([4.0, -9.0]), "loop": np.array([2.0, 7.0, -5.0]),
+                   "string": np.array([11.0])}
+    by_name = dict(zip(multipliers, constraints, strict=True))
+
+    def lagrangian_gradient(x):
+        ev = problem.evaluation(problem.with_free(q, x))
+        gradient = problem.potential(ev)[1]
+        for name, y in multipliers.items():
+            gradient = gradient + y @ by_name[name].evaluate(ev)[1]
+        return gradient
+
+    lin = _linearise(problem, q)
+    hessian = _lagrangian_hessian(problem, lin, multipliers)
+    assert_relative(hessian, numeric_gradient(lagrangian_gradient, q[problem.free_q]))
+    assert np.array_equal(hessian, hessian.T)
+
+
+def test_a_term_that_implements_nothing_is_refused_when_defined():
+    """A potential term with neither evaluate nor add_to is a TypeError at its definition."""
+    with pytest.raises(TypeError, match="must implement evaluate or add_to"):
+        type("Empty", (PotentialTerm,), {})
+
+
+def test_points_of_an_evaluation_stay_its_own(setup):
+    """A point's position read from one evaluation does not move when another one runs."""
+    model, first, second, q = setup
+    problem = EquilibriumProblem(model, ("slider", *first.joints, *second.joints))
+    tip, node = Point(second.tip_frame), Point(first.node_frames[3], [0.0, 0.02, 0.0])
+    ev = problem.evaluation(q)
+    before = [ev.point(p)[0].copy() for p in (tip, node)]
+    other = problem.evaluation(q + 0.1)
+    moved = [other.point(p)[0] for p in (tip, node)]
+    assert all(np.linalg.norm(m - b) > 1e-3 for m, b in zip(moved, before, strict=True))
+    assert all(np.array_equal(ev.point(p)[0], b) for p, b in zip((tip, node), before,
+                                                                 strict=True))
