@@ -128,6 +128,12 @@ class ExoskeletonSolver:
         self._interface_columns = [self.problem.free_joints.index(name) for name in joints]
         spring_joints = [spring.joint for spring in self.problem.springs.springs]
         self._interface_springs = [spring_joints.index(name) for name in joints]
+        self._root_point = assembly.interfaces[0].point.frame
+        # The constraints and terms that give interface wrenches, in the assembly's order.
+        self._loops = [c for c in assembly.constraints if isinstance(c, PointsTogether)]
+        self._strings = [(c, assembly.string_interfaces[c.name]) for c in assembly.constraints
+                         if isinstance(c, StringConstraint)]
+        self._bushings = [t for t in assembly.terms if isinstance(t, Bushing)]
 
     def solve(
         self,
@@ -193,21 +199,16 @@ class ExoskeletonSolver:
         assembly = self.assembly
         q = equilibrium.q
         ev = equilibrium.evaluation or self.problem.evaluation(q)
-        interfaces: dict[str, np.ndarray] = {}
+        multipliers = equilibrium.multipliers
+        interfaces = {assembly.fitting.interface: self._root_wrench(ev)}
+        for loop in self._loops:  # point a is the tip, b on the human
+            interfaces[loop.name] = _force_wrench(-loop.force(multipliers[loop.name]))
         tensions: dict[str, float] = {}
-        for constraint in assembly.constraints:
-            y = equilibrium.multipliers[constraint.name]
-            if isinstance(constraint, PointsTogether):  # point a is the tip, b on the human
-                interfaces[constraint.name] = np.concatenate([-constraint.force(y), np.zeros(3)])
-            elif isinstance(constraint, StringConstraint):
-                tensions[constraint.name] = float(y[0])
-                force_on_glove = -constraint.force_on_a(ev, float(y[0]))
-                glove = assembly.string_interfaces[constraint.name]
-                interfaces[glove] = np.concatenate([force_on_glove, np.zeros(3)])
-        for term in assembly.terms:
-            if isinstance(term, Bushing):
-                interfaces[term.name] = np.concatenate([-term.force_on_a(ev), np.zeros(3)])
-        interfaces = {assembly.fitting.interface: self._root_wrench(ev), **interfaces}
+        for string, glove in self._strings:
+            tension = tensions[string.name] = float(multipliers[string.name][0])
+            interfaces[glove] = _force_wrench(-string.force_on_a(ev, tension))
+        for bushing in self._bushings:
+            interfaces[bushing.name] = _force_wrench(-bushing.force_on_a(ev))
         if equilibrium.evaluation is None:
             equilibrium.evaluation = ev
         return ExoEquilibrium(q, equilibrium, interfaces, tensions, assembly.beams,
@@ -224,9 +225,9 @@ class ExoskeletonSolver:
         axes = jacobian[:, self._interface_columns]
         torques = self.problem.springs.torques(ev.q)[self._interface_springs]
         wrench = np.linalg.solve(axes.T, torques)  # force, moment about the joint's origin
-        point = ev.placement(self.assembly.interfaces[0].point.frame).translation
-        moment = wrench[3:] + pin.skew(origin - point) @ wrench[:3]
-        return np.concatenate([wrench[:3], moment])
+        point = ev.placement(self._root_point).translation
+        wrench[3:] += pin.skew(origin - point) @ wrench[:3]  # the moment about the point
+        return wrench
 
 
 #: Weights of the polynomial extrapolation one step ahead from 1 to 4 evenly spaced points,
@@ -246,6 +247,13 @@ def _extrapolate(history: Sequence[ExoEquilibrium], human_nq: int):
                         for h in history])
     sizes = np.cumsum([history[-1].equilibrium.multipliers[name].size for name in names])[:-1]
     return q_exo, dict(zip(names, np.split(weights @ stacked, sizes), strict=True))
+
+
+def _force_wrench(force: np.ndarray) -> np.ndarray:
+    """The wrench [N, N m] of a force [N] at the point the moment is taken about."""
+    wrench = np.zeros(6)
+    wrench[:3] = force
+    return wrench
 
 
 def _rearward_bow(nodes: list[np.ndarray]) -> float:
