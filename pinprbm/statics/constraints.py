@@ -33,11 +33,10 @@ class _Axes:
     def __init__(self, axes: str):
         if not axes or any(axis not in AXES for axis in axes) or len(set(axes)) != len(axes):
             raise InvalidInputError(f"axes must be distinct letters of 'xyz', got '{axes}'")
-        rows = [AXES[axis] for axis in axes]
-        self.rows = slice(0, 3) if rows == [0, 1, 2] else np.array(rows)
+        self.rows = np.array([AXES[axis] for axis in axes])
 
     def pick(self, value: np.ndarray) -> np.ndarray:
-        """S value: the axes' rows of a 3-vector or of a 3 x n matrix."""
+        """S value: the axes' rows of a 3-vector or of a 3 x n matrix (a new array)."""
         return value[self.rows]
 
     def spread(self, multiplier: np.ndarray) -> np.ndarray:

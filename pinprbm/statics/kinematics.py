@@ -180,10 +180,10 @@ class Evaluation:
             self._serial = self.parts.evaluate(self.q)
 
     def placement(self, name: str) -> pin.SE3:
-        """World placement of frame `name`."""
+        """World placement of frame `name` (a copy: another evaluation does not change it)."""
         self.current()
         index, local = self.parts.locate(name)
-        return self.parts.parts[index].data.oMf[local]
+        return pin.SE3(self.parts.parts[index].data.oMf[local])
 
     def rotation(self, name: str) -> np.ndarray:
         """World orientation (3 x 3) of frame `name`."""

@@ -274,8 +274,11 @@ def test_points_of_an_evaluation_stay_its_own(setup):
     tip, node = Point(second.tip_frame), Point(first.node_frames[3], [0.0, 0.02, 0.0])
     ev = problem.evaluation(q)
     before = [ev.point(p)[0].copy() for p in (tip, node)]
+    placement = ev.placement(tip.frame)
+    kept = placement.translation.copy()
     other = problem.evaluation(q + 0.1)
     moved = [other.point(p)[0] for p in (tip, node)]
     assert all(np.linalg.norm(m - b) > 1e-3 for m, b in zip(moved, before, strict=True))
     assert all(np.array_equal(ev.point(p)[0], b) for p, b in zip((tip, node), before,
                                                                  strict=True))
+    assert np.array_equal(placement.translation, kept)
