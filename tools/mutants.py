@@ -2,14 +2,14 @@
 
 Each mutant is one small wrong program: a file, an exact piece of its text (found exactly once)
 and what it becomes. For each, the repository is copied to a temporary directory (without .git,
-.ci and virtual environments), the mutant applied there, and ``pytest -x -q`` run in the copy
-with the copy first on ``PYTHONPATH`` (and pytest's ``pythonpath`` setting), so that the
-copy's files are the ones tested; the tests of the mutated wing run first (``tests/lift`` for
-a mutant in ``pinprbm/lift``), so that the test named is one written for that module. A mutant
-is **killed** when a test fails (the first failing test is named), **survived** when the suite
-passes, **timeout** when it runs past ``--timeout`` (an endless loop is a bug the suite does
-not report), and **stale** when its text is no longer in its file (the list needs mending,
-not the tests).
+.ci and virtual environments), the mutant applied there, and ``pytest -x -q -n 0`` run in the
+copy (one process, in order: no xdist workers) with the copy first on ``PYTHONPATH`` (and
+pytest's ``pythonpath`` setting), so that the copy's files are the ones tested; the tests of the
+mutated wing run first (``tests/lift`` for a mutant in ``pinprbm/lift``), so that the test named
+is one written for that module. A mutant is **killed** when a test fails (the first failing test
+is named), **survived** when the suite passes, **timeout** when it runs past ``--timeout`` (an
+endless loop is a bug the suite does not report), and **stale** when its text is no longer in
+its file (the list needs mending, not the tests).
 
 The unmutated copy is run first: a suite that fails without a mutant kills every mutant and
 proves nothing, so the script stops there.
@@ -268,7 +268,8 @@ def run_tests(root: Path, paths: list[str], pytest_args: list[str],
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(root), env.get("PYTHONPATH")]))
     env["PYTHONDONTWRITEBYTECODE"] = "1"
-    command = [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider",
+    # -n 0: the wing's tests first and -x at the first failure need one process, in order.
+    command = [sys.executable, "-m", "pytest", "-x", "-q", "-n", "0", "-p", "no:cacheprovider",
                "-rfE", *pytest_args, *paths]
     start = time.perf_counter()
     try:

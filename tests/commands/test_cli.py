@@ -107,9 +107,17 @@ def test_jobs_above_the_cores_are_capped_with_a_warning(tmp_path, capsys):
     assert "warning: --jobs 1000 is more than the" in err
 
 
-def test_a_server_that_is_not_dask_is_named_within_ten_seconds(tmp_path, capsys):
-    """--scheduler at a port where something else listens (and says nothing): exit 2 in < 10 s."""
+def test_a_server_that_is_not_dask_is_named_within_ten_seconds(tmp_path, capsys, monkeypatch):
+    """--scheduler at a port where something else listens (and says nothing): exit 2 in < 10 s.
+
+    The wait is the connection timeout: at most 10 s as shipped, 1 s here (the message names
+    the one it waited), so that the test does not wait the whole default.
+    """
     pytest.importorskip("distributed")
+    from pinprbm.studies import executors
+
+    assert executors.CONNECT_TIMEOUT <= 10.0
+    monkeypatch.setattr(executors, "CONNECT_TIMEOUT", 1.0)
     listener = socket.socket()
     listener.bind(("127.0.0.1", 0))
     listener.listen()
@@ -122,5 +130,5 @@ def test_a_server_that_is_not_dask_is_named_within_ten_seconds(tmp_path, capsys)
                              capsys)
     finally:
         listener.close()
-    assert status == 2 and "no Dask scheduler answers" in err
+    assert status == 2 and "no Dask scheduler answers" in err and "within 1 s" in err
     assert time.perf_counter() - start < 10.0 and accepted  # it did connect, then gave up

@@ -152,7 +152,7 @@ def test_dask_cluster_runs_the_same_function(inputs):
     distributed = pytest.importorskip("distributed")
     designs = plan(["lower_stiffness=1.2,2.0"])
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  host="127.0.0.1", dashboard_address=None) as cluster:
+                                  host="127.0.0.1", dashboard_address=":0") as cluster:
         client = connect(cluster.scheduler_address, timeout=30.0)
         try:
             rows = run_sweep(inputs, designs, SHORT, client=client)

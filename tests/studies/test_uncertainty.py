@@ -307,7 +307,7 @@ def test_dask_runs_the_same_samples(inputs):
 
     ranges = [Range("lower_stiffness", 1.44, 1.76), Range("marker_noise", 1.0, 2.0)]
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  host="127.0.0.1", dashboard_address=None) as cluster:
+                                  host="127.0.0.1", dashboard_address=":0") as cluster:
         client = connect(cluster.scheduler_address, timeout=30.0)
         try:
             there = run_uncertainty(inputs, ranges, 2, seed=4, frames=FRAMES, client=client)
