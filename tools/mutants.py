@@ -222,6 +222,10 @@ MUTANTS = [
            "                                           placement.act(centre)))",
            "                                           placement.translation))",
            "the foot hardware's weight at its frame's origin, not its centre of mass"),
+    Mutant("sweep-kinematics-of-any-cutoff", "pinprbm/studies/sweep.py",
+           "key = (frames, options.cutoff, repr(options.ik),",
+           "key = (frames, repr(options.ik),",
+           "sweep: designs of another cut-off reuse the first cut-off's kinematics"),
 ]
 
 

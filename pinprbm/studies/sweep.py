@@ -53,7 +53,7 @@ from ..errors import InvalidInputError, NotFoundError
 from ..exo.assembly import ExoskeletonOptions
 from ..lift.exoskeleton import TrialExoskeleton
 from ..lift.external_loads import trial_loads
-from ..lift.pipeline import LiftOptions, LiftResult, run_lift
+from ..lift.pipeline import LiftOptions, LiftResult, TrialKinematics, compute_kinematics, run_lift
 from ..mocap.filtering import MIN_CUTOFF
 from ..mocap.subject import Subject
 from ..mocap.trial import Trial
@@ -437,6 +437,11 @@ class SweepInputs:
         lift: Pipeline options (box mass, plates, cut-off).
         exoskeleton: Base exoskeleton options that the designs change.
         device: A device of one's own, (URDF, fitting), each None for the bundled one's.
+
+    The trial's kinematics (inverse kinematics and filtering, a third of a run) depend only on
+    the cut-off, the IK options and the marker weights, which most designs share: each process
+    computes them once per such combination (:meth:`kinematics`) and keeps them for its later
+    runs. They are not sent to the workers with the inputs.
     """
 
     trial: Trial
@@ -444,11 +449,31 @@ class SweepInputs:
     lift: LiftOptions = field(default_factory=LiftOptions)
     exoskeleton: ExoskeletonOptions = field(default_factory=ExoskeletonOptions)
     device: tuple[Path | None, Path | None] = (None, None)
+    _kinematics: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     def __post_init__(self):
         if self.subject.human.visual_model is not None:
             human = HumanModel(self.subject.human.model, None)
             self.subject = replace(self.subject, human=human)
+
+    def __getstate__(self) -> dict:
+        return {**self.__dict__, "_kinematics": {}}  # each process computes its own
+
+    def kinematics(self, trial: Trial, options: LiftOptions,
+                   frames: tuple[int, int] | None) -> tuple[TrialKinematics, bool]:
+        """The kinematics of `trial` (the inputs' trial, or its `frames`) under `options`.
+
+        Returns:
+            The kinematics, and whether an earlier run of this process computed them.
+        """
+        key = (frames, options.cutoff, repr(options.ik),
+               tuple(sorted(options.marker_weights.items())))
+        kept = self._kinematics.get(key)  # (trial, subject, kinematics): of these very inputs?
+        if kept is not None and kept[0] is self.trial and kept[1] is self.subject:
+            return kept[2], True
+        kinematics = compute_kinematics(trial, self.subject, options)
+        self._kinematics[key] = (self.trial, self.subject, kinematics)
+        return kinematics, False
 
 
 def check_frames(trial: Trial, frames: tuple[int, int] | None) -> None:
@@ -476,7 +501,9 @@ def run_design(
     Returns:
         ``exoskeleton`` (1 or 0), the parameter columns the design sets, the outcomes of
         :func:`outcomes`, the pipeline's stage times ``<stage>_time_s`` and ``wall_time_s``
-        (the run with the exoskeleton's set-up) [s].
+        (the run with the exoskeleton's set-up) [s]. The kinematics' stages
+        (``inverse_kinematics_time_s``, ``filtering_time_s``) are 0 in a run that took them
+        from an earlier run (see :class:`SweepInputs`): the rows' times add up to the work done.
     """
     trial = inputs.trial
     options = design.lift_options(inputs.lift)
@@ -492,12 +519,14 @@ def run_design(
     if design.exoskeleton:
         exo = TrialExoskeleton(inputs.subject.human, design.exoskeleton_options(inputs.exoskeleton),
                                exoskeleton=inputs.device[0], fitting=inputs.device[1])
-    result = run_lift(trial, inputs.subject, options, exo, loads=loads)
+    kinematics, shared = inputs.kinematics(trial, options, frames)
+    result = run_lift(trial, inputs.subject, options, exo, loads=loads, kinematics=kinematics)
     wall = time.perf_counter() - start
     row = {"exoskeleton": float(design.exoskeleton)}
     row.update({PARAMETERS[name].column: value for name, value in design.values})
     row.update(outcomes(result))
-    row.update({f"{stage}_time_s": seconds for stage, seconds in result.timings.items()})
+    for stage, seconds in result.timings.items():
+        row[f"{stage}_time_s"] = 0.0 if shared and stage in kinematics.timings else seconds
     row["wall_time_s"] = wall
     return row
 

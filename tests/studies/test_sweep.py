@@ -2,6 +2,7 @@
 
 import csv
 import math
+import pickle
 import socket
 import time
 from dataclasses import fields
@@ -12,7 +13,7 @@ import pytest
 from pinprbm.commands import main
 from pinprbm.errors import InvalidInputError, NotFoundError, PinprbmError
 from pinprbm.exo.assembly import ExoskeletonOptions, bundled_device
-from pinprbm.lift.pipeline import LiftOptions
+from pinprbm.lift.pipeline import LiftOptions, compute_kinematics
 from pinprbm.studies.executors import SchedulerError, connect, run_sweep
 from pinprbm.studies.sampling import Range, draw
 from pinprbm.studies.sweep import (
@@ -131,6 +132,41 @@ def test_stiffer_lower_springs_load_the_interfaces_more(inputs):
         values = [r[name] for r in rows]
         assert np.all(np.diff(values) > 0), (name, values)
     assert np.all(np.diff([r["peak_l5s1_extension_Nm"] for r in rows]) < 0)
+
+
+def test_designs_share_the_kinematics_they_have_in_common(stoop_trial, subject, monkeypatch):
+    """One IK a cut-off: the rows equal runs on inputs of their own, the reused IK costs 0 s."""
+    import pinprbm.studies.sweep as sweep
+
+    computed = []
+
+    def counted(trial, subject, options):
+        computed.append(options.cutoff)
+        return compute_kinematics(trial, subject, options)
+
+    monkeypatch.setattr(sweep, "compute_kinematics", counted)
+    shared = SweepInputs(stoop_trial, subject, LiftOptions())
+    designs = plan(["lower_stiffness=1.2,2.0", "cutoff=4,6"], baseline=True)
+    rows = [run_design(shared, design, SHORT) for design in designs]
+    assert sorted(computed) == [4.0, 6.0]  # 6 runs, 2 cut-offs
+    for row, design in zip(rows, designs, strict=True):
+        alone = run_design(SweepInputs(stoop_trial, subject, LiftOptions()), design, SHORT)
+        assert _without_times(row) == pytest.approx(_without_times(alone), rel=1e-12,
+                                                    abs=1e-12, nan_ok=True), design
+    firsts = {}  # the first run of each cut-off computed the kinematics, the others took them
+    for row in rows:
+        first = firsts.setdefault(row["cutoff_Hz"], row) is row
+        assert (row["inverse_kinematics_time_s"] > 0) == (row["filtering_time_s"] > 0) == first
+        assert row["inverse_dynamics_time_s"] > 0  # the run's own stages keep their times
+    assert pickle.loads(pickle.dumps(shared))._kinematics == {}  # workers compute their own
+    shared.trial = stoop_trial.slice(0, 40)  # other inputs: computed anew
+    computed.clear()
+    run_design(shared, designs[0], SHORT)
+    assert computed == [4.0]
+
+
+def _without_times(row):
+    return {k: v for k, v in row.items() if not k.endswith("time_s") or "l5s1" in k}
 
 
 def test_cli_runs_on_processes_with_the_baseline(inputs, tmp_path, capsys):
