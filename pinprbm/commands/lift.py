@@ -221,7 +221,7 @@ def run(args) -> int:
     result = baseline
     if exo is not None:
         result = run_lift(trial, subject, options, exoskeleton=_streaming(exo, viewer),
-                          progress=progress, kinematics=kinematics)
+                          progress=progress, kinematics=kinematics, loads=baseline.loads)
     checks = quality_checks(inputs, baseline, result)
     frames = _frames(inputs, result, exo) if shown else None
     plot = _l5s1_plot(inputs, baseline, result, exo) if shown else None
