@@ -313,11 +313,21 @@ def _print_summary(args, inputs, kinematics, baseline, result, checks, written, 
     print("  checks (Hicks et al. 2015; inputs against each other):")
     for check in checks:
         print(f"    {check.line()}")
-    stages = ", ".join(f"{k.replace('_', ' ')} {v:.2f} s" for k, v in result.timings.items())
+    stages = ", ".join(f"{k.replace('_', ' ')} {v:.2f} s"
+                       for k, v in _stage_times(kinematics, baseline, result).items())
     print(f"  wall time {wall:.2f} s ({stages}); wrote {', '.join(str(p) for p in written)}")
     for check in checks:
         if not check.passed:
             print(f"pinprbm lift: warning: {check.line()}", file=sys.stderr)
+
+
+def _stage_times(kinematics, baseline, result) -> dict[str, float]:
+    """Each stage's time [s] over both runs, in the pipeline's order, the shared kinematics once."""
+    if result is baseline:
+        return dict(result.timings)
+    return {stage: seconds + (0.0 if stage in kinematics.timings else
+                              baseline.timings.get(stage, 0.0))
+            for stage, seconds in result.timings.items()}
 
 
 def _residual_text(result) -> str:

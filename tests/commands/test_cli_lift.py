@@ -217,3 +217,23 @@ def test_summary_names_convergence_and_worst_marker(tmp_path, capsys):
     assert "largest marker error (" in out and "frame " in out
     assert "plates: plate1 box, plate2 feet (from the data)" in out
     assert "box: 14.9 kg measured from the box plate" in out
+
+
+def test_summary_times_add_both_runs_and_count_the_shared_kinematics_once():
+    """The wall-time line's stages: each run's own work added, the one inverse kinematics once."""
+    from types import SimpleNamespace
+
+    from pinprbm.commands.lift import _stage_times
+
+    shared = {"inverse_kinematics": 0.2, "filtering": 0.01}
+    kinematics = SimpleNamespace(timings=shared)
+    baseline = SimpleNamespace(timings={**shared, "external_loads": 0.008,
+                                        "inverse_dynamics": 0.03})
+    with_exo = SimpleNamespace(timings={**shared, "external_loads": 0.0, "exoskeleton": 0.25,
+                                        "inverse_dynamics": 0.04})
+    times = _stage_times(kinematics, baseline, with_exo)
+    assert list(times) == list(with_exo.timings)  # the pipeline's order
+    assert times == pytest.approx({"inverse_kinematics": 0.2, "filtering": 0.01,
+                                   "external_loads": 0.008, "exoskeleton": 0.25,
+                                   "inverse_dynamics": 0.07})
+    assert _stage_times(kinematics, baseline, baseline) == baseline.timings  # --no-exo
