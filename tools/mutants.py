@@ -226,6 +226,10 @@ MUTANTS = [
            "key = (frames, options.cutoff, repr(options.ik),",
            "key = (frames, repr(options.ik),",
            "sweep: designs of another cut-off reuse the first cut-off's kinematics"),
+    Mutant("uncertainty-noisy-markers-share-kinematics", "pinprbm/studies/uncertainty.py",
+           "    if noisy is inputs.trial and subject is inputs.subject:",
+           "    if subject is inputs.subject:",
+           "uncertainty: samples with noisy markers take the given markers' kinematics"),
 ]
 
 

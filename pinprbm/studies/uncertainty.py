@@ -402,7 +402,10 @@ def run_sample(inputs: SweepInputs, point: SamplePoint) -> SampleOutcome:
     """Run the trial without and with the exoskeleton at one sample's inputs.
 
     The kinematics (inverse kinematics of the markers, noisy if ``marker_noise``) are
-    computed once and shared by the two runs; the external loads come from the whole trial
+    computed once and shared by the two runs (and by every sample of this process that
+    changes neither the markers, the segments nor the cut-off: a study of the device's inputs
+    alone computes them once, see :meth:`SweepInputs.kinematics
+    <pinprbm.studies.sweep.SweepInputs.kinematics>`); the external loads come from the whole trial
     (a box plate's reading needs its quiet start) and are then cut to the frames.
 
     Returns:
@@ -432,12 +435,16 @@ def _run_point(inputs: SweepInputs, point: SamplePoint, values: dict[str, float]
         {s: values[f"com_{s}"] for s in DE_LEVA_MALE if f"com_{s}" in values},
     )
     rng = np.random.default_rng([point.seed, point.index + 1])  # its own stream per sample
-    trial = with_marker_noise(inputs.trial, 1e-3 * values.get("marker_noise", 0.0), rng)
-    loads = trial_loads(trial, options.feet_plates, options.box_plate, options.box_mass,
+    noisy = with_marker_noise(inputs.trial, 1e-3 * values.get("marker_noise", 0.0), rng)
+    loads = trial_loads(noisy, options.feet_plates, options.box_plate, options.box_mass,
                         options.cutoff)
+    trial = noisy
     if point.frames is not None:
-        loads, trial = loads.slice(*point.frames), trial.slice(*point.frames)
-    kinematics = compute_kinematics(trial, subject, options)
+        loads, trial = loads.slice(*point.frames), noisy.slice(*point.frames)
+    if noisy is inputs.trial and subject is inputs.subject:  # the markers and segments as given
+        kinematics, _ = inputs.kinematics(trial, options, point.frames)
+    else:
+        kinematics = compute_kinematics(trial, subject, options)
     without = run_lift(trial, subject, options, kinematics=kinematics, loads=loads)
     urdf, fitting = inputs.device
     if "foot_attachment_height" in values:

@@ -192,6 +192,40 @@ def test_each_study_input_reaches_its_run(inputs):
     assert arm.peak("no_exo", "compression") < nominal.peak("no_exo", "compression")
 
 
+def test_samples_that_keep_the_markers_share_one_inverse_kinematics(stoop_trial, subject,
+                                                                     monkeypatch):
+    """A study of the device's inputs computes the kinematics once; noisy markers each time."""
+    import pinprbm.studies.sweep as sweep
+    import pinprbm.studies.uncertainty as uncertainty
+
+    calls = []
+    real = sweep.compute_kinematics
+
+    def counted(*args):
+        calls.append(args[0])
+        return real(*args)
+
+    monkeypatch.setattr(sweep, "compute_kinematics", counted)
+    monkeypatch.setattr(uncertainty, "compute_kinematics", counted)
+    options, _ = resolve_options(stoop_trial, LiftOptions())
+    shared = SweepInputs(stoop_trial, subject, options)
+    ranges = [Range("lower_stiffness", 1.44, 1.76), Range("upper_stiffness", 1.44, 1.76)]
+    device = run_uncertainty(shared, ranges, 3, seed=2, frames=FRAMES)
+    assert len(calls) == 1  # the nominal run and 3 samples
+    calls.clear()
+    run_uncertainty(shared, [Range("marker_noise", 1.0, 2.0)], 3, seed=2, frames=FRAMES)
+    assert len(calls) == 3 and all(t.markers is not stoop_trial.markers for t in calls)
+    # The shared kinematics are those each sample would compute for itself.
+    monkeypatch.setattr(SweepInputs, "kinematics",
+                        lambda self, trial, options, frames: (real(trial, self.subject, options),
+                                                              False))
+    alone = run_uncertainty(SweepInputs(stoop_trial, subject, options), ranges, 3, seed=2,
+                            frames=FRAMES)
+    for one, other in zip([device.nominal, *device.outcomes], [alone.nominal, *alone.outcomes],
+                          strict=True):
+        np.testing.assert_allclose(one.extension, other.extension, rtol=1e-12, atol=1e-9)
+
+
 def test_marker_noise_has_its_standard_deviation(stoop_trial):
     """2 mm of noise: the added differences have a 2 mm standard deviation and no mean."""
     noisy = with_marker_noise(stoop_trial, 0.002, np.random.default_rng(0))
