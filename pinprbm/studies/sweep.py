@@ -37,6 +37,7 @@ single value. Interface rates are converted to SI (N m/rad) for
 from __future__ import annotations
 
 import csv
+import hashlib
 import io
 import itertools
 import math
@@ -441,7 +442,9 @@ class SweepInputs:
     The trial's kinematics (inverse kinematics and filtering, a third of a run) depend only on
     the cut-off, the IK options and the marker weights, which most designs share: each process
     computes them once per such combination (:meth:`kinematics`) and keeps them for its later
-    runs. They are not sent to the workers with the inputs.
+    runs. They are not sent to the workers with the inputs. A trial or subject put in their
+    place, or markers changed in place, are computed anew; a subject changed in place is not
+    noticed: build new inputs for it.
     """
 
     trial: Trial
@@ -467,7 +470,8 @@ class SweepInputs:
             The kinematics, and whether an earlier run of this process computed them.
         """
         key = (frames, options.cutoff, repr(options.ik),
-               tuple(sorted(options.marker_weights.items())))
+               tuple(sorted(options.marker_weights.items())),
+               hashlib.blake2b(np.ascontiguousarray(trial.markers).tobytes()).hexdigest())
         kept = self._kinematics.get(key)  # (trial, subject, kinematics): of these very inputs?
         if kept is not None and kept[0] is self.trial and kept[1] is self.subject:
             return kept[2], True

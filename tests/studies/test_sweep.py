@@ -5,7 +5,7 @@ import math
 import pickle
 import socket
 import time
-from dataclasses import fields
+from dataclasses import fields, replace
 
 import numpy as np
 import pytest
@@ -159,10 +159,14 @@ def test_designs_share_the_kinematics_they_have_in_common(stoop_trial, subject, 
         assert (row["inverse_kinematics_time_s"] > 0) == (row["filtering_time_s"] > 0) == first
         assert row["inverse_dynamics_time_s"] > 0  # the run's own stages keep their times
     assert pickle.loads(pickle.dumps(shared))._kinematics == {}  # workers compute their own
-    shared.trial = stoop_trial.slice(0, 40)  # other inputs: computed anew
+    part = stoop_trial.slice(0, 40)  # other inputs, their own markers: computed anew
+    shared.trial = replace(part, markers=part.markers.copy())
     computed.clear()
     run_design(shared, designs[0], SHORT)
     assert computed == [4.0]
+    shared.trial.markers[5, 0] += 0.01  # a marker moved in place: computed anew too
+    run_design(shared, designs[0], SHORT)
+    assert computed == [4.0, 4.0]
 
 
 def _without_times(row):
