@@ -182,8 +182,7 @@ class Evaluation:
     def placement(self, name: str) -> pin.SE3:
         """World placement of frame `name` (a copy: another evaluation does not change it)."""
         self.current()
-        index, local = self.parts.locate(name)
-        return pin.SE3(self.parts.parts[index].data.oMf[local])
+        return pin.SE3(self.parts.frame_placement(name))
 
     def rotation(self, name: str) -> np.ndarray:
         """World orientation (3 x 3) of frame `name`."""

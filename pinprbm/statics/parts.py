@@ -243,6 +243,23 @@ class ModelParts:
             self._frame_places[name] = place
         return place
 
+    def joint_placement(self, joint: int) -> pin.SE3:
+        """World placement of joint `joint` (an id of the whole model) at the last evaluation.
+
+        A view of the part's data: the next :meth:`evaluate` changes it.
+        """
+        index, local = self.joint_place[joint]
+        return self.parts[index].data.oMi[local]
+
+    def frame_placement(self, name: str) -> pin.SE3:
+        """World placement of frame `name` at the last evaluation (a view, as above).
+
+        Raises:
+            NotFoundError: No frame of that name (the known ones are listed).
+        """
+        index, local = self.locate(name)
+        return self.parts[index].data.oMf[local]
+
     def evaluate(self, q: np.ndarray) -> int:
         """Run the kinematics (placements, joint Jacobians) of every part at `q`.
 

@@ -49,10 +49,11 @@ from collections.abc import Iterable, Sequence
 from urllib.parse import urlparse
 
 import numpy as np
-import pinocchio as pin
 import zmq
 
 from ..errors import InvalidInputError
+from ..statics.kinematics import Evaluation
+from ..statics.parts import ModelParts
 from ..validation import network_address
 from .animation import frame_objects, scene_animation
 from .html import Recording, RecordingInfo, RecordingWriteError, ViewerError
@@ -459,12 +460,12 @@ def open_in_browser(url: str) -> bool:
 
 
 def frame_from_equilibrium(assembly, result, time: float | None = None,
-                           arrows: Iterable[Arrow] = (), markers=None,
-                           data: pin.Data | None = None) -> ViewFrame:
+                           arrows: Iterable[Arrow] = (), markers=None) -> ViewFrame:
     """Build the view frame of an exoskeleton equilibrium.
 
     The frame has the equilibrium's configuration (the beams are coloured by the moments of
-    their springs) and an arrow per interface for the force the exoskeleton puts on the human.
+    their springs) and an arrow per interface for the force the exoskeleton puts on the human,
+    from its point as the equilibrium's own kinematics place it.
 
     Args:
         assembly: The Assembly that `result` was solved on.
@@ -472,17 +473,16 @@ def frame_from_equilibrium(assembly, result, time: float | None = None,
         time: Time of the frame [s].
         arrows: More arrows (ground forces, hand loads; see the colour constants).
         markers: Marker sets, name -> (n, 3) world points [m].
-        data: Pinocchio data of the assembly's model to compute with; give one to build many
-            frames (making one takes about 10 ms: a trial's worth is seconds).
 
     """
-    model = assembly.model
-    data = model.createData() if data is None else data
-    pin.framesForwardKinematics(model, data, result.q)
+    ev = result.equilibrium.evaluation
+    if ev is None:  # an equilibrium made by hand: its kinematics part by part, like the solver's
+        ev = Evaluation(ModelParts(assembly.model, np.zeros(0, dtype=int)), result.q,
+                        np.zeros(0, dtype=int), np.zeros(0, dtype=int))
     drawn = []
     for interface in assembly.interfaces:
         force = np.asarray(result.interfaces.get(interface.name, np.zeros(6)))[:3]
         point = interface.point
-        origin = data.oMf[model.getFrameId(point.frame)].act(point.offset)
+        origin = ev.placement(point.frame).act(point.offset)
         drawn.append(Arrow(interface.name, origin, force, EXO_FORCE_COLOUR))
     return ViewFrame(result.q, time=time, arrows=[*drawn, *arrows], markers=markers or {})

@@ -34,6 +34,7 @@ import pinocchio as pin
 
 from ..beams.prbm import stretch_visual
 from ..errors import InvalidInputError, NotFoundError
+from ..statics.parts import ModelParts
 
 ROOT = "pinprbm"
 Y_AXIS = np.array([0.0, 1.0, 0.0])
@@ -248,7 +249,9 @@ class Scene:
             beams = model.beams if beams is None else beams
             model = model.model
         self.model = model
-        self.data = model.createData()
+        # Placements part by part: a Data of the whole model would take about 60 nv^3 bytes
+        # (6 GB for the human with two 200-piece beams), see pinprbm.statics.parts.
+        self.kinematics = ModelParts(model, np.zeros(0, dtype=int))
         self.visual_model = visual_model
         self.beams = dict(beams or {})
         self.style = style or ViewStyle()
@@ -385,10 +388,10 @@ class Scene:
                 f"view frame q has {frame.q.size} values, the model '{self.model.name}' "
                 f"needs nq = {self.model.nq}"
             )
-        pin.forwardKinematics(self.model, self.data, frame.q)
+        self.kinematics.evaluate(frame.q)
         state = SceneState()
         for joint in self.joints:
-            placement = self.data.oMi[joint]
+            placement = self.kinematics.joint_placement(joint)
             state.poses[self._joint_path(joint)] = Pose(
                 placement.translation.copy(), pin.Quaternion(placement.rotation).coeffs().copy())
         unknown = sorted(set(frame.beam_moments or {}) - self.beams.keys())

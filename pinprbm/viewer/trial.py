@@ -60,7 +60,6 @@ def trial_frames(
                         options.cutoff)
     markers = trial.markers[:, [trial.marker_index(n) for n in subject.marker_names]]
     fitted = MarkerIK(model, subject.marker_frames)
-    exo_data = exoskeleton.assembly.model.createData() if exoskeleton is not None else None
     frames = []
     for k, q in enumerate(result.q):
         pin.framesForwardKinematics(model, data, q)
@@ -70,7 +69,7 @@ def trial_frames(
         equilibrium = exoskeleton.results[k] if exoskeleton is not None else None
         if equilibrium is not None:
             frames.append(frame_from_equilibrium(exoskeleton.assembly, equilibrium, time=time,
-                                                 arrows=arrows, markers=points, data=exo_data))
+                                                 arrows=arrows, markers=points))
         elif exoskeleton is not None:  # a frame whose equilibrium failed: the person alone
             q_full = exoskeleton.assembly.configuration(q)
             frames.append(ViewFrame(q_full, time=time, arrows=arrows, markers=points))
@@ -143,7 +142,6 @@ class StreamingExoskeleton:
         self.interval = 1.0 / max_rate_hz
         self.now = now
         self._shown_at = -np.inf
-        self._data = exoskeleton.assembly.model.createData()
 
     def solve_frame(self, q_human: np.ndarray, frame_index: int):
         """Solve the frame (see :class:`~pinprbm.lift.exoskeleton.TrialExoskeleton`), show it."""
@@ -152,8 +150,7 @@ class StreamingExoskeleton:
         due = self.now() - self._shown_at >= self.interval
         if self.viewer is not None and result is not None and due:
             try:
-                self.viewer.show(frame_from_equilibrium(self.exoskeleton.assembly, result,
-                                                        data=self._data))
+                self.viewer.show(frame_from_equilibrium(self.exoskeleton.assembly, result))
                 self._shown_at = self.now()
             except ViewerError as error:
                 self.viewer = None

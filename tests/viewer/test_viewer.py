@@ -1,8 +1,11 @@
 """Meshcat views: the recording in a real headless browser, the live stream to a real server."""
 
 import base64
+import dataclasses
 import re
 import socket
+import subprocess
+import sys
 import time
 
 import numpy as np
@@ -15,6 +18,7 @@ from exo_frames import solve_frames
 from pinprbm.body.human import load_human
 from pinprbm.body.postures import posture
 from pinprbm.errors import InvalidInputError, PinprbmError
+from pinprbm.exo.equilibrium import ExoskeletonSolver
 from pinprbm.viewer.live import (
     Recording,
     RecordingWriteError,
@@ -23,6 +27,7 @@ from pinprbm.viewer.live import (
     ViewerError,
     ViewerUnavailableError,
     ViewFrame,
+    frame_from_equilibrium,
 )
 
 SIZE_LIMIT = 20e6  # [bytes] for a 200-frame trial
@@ -180,6 +185,69 @@ def test_beam_colours_follow_spring_moments(assembly, scene, frames):
     assert state.colours[first] == scene.style.moment_colour(moment)
     assert scene.style.moment_colour(0.0) != scene.style.moment_colour(scene.style.moment_range[1])
     assert len([p for p in state.colours if "exo_left_lower" in p]) == 2 * beam.segments + 1
+
+
+def test_poses_and_arrows_are_the_whole_models_kinematics(assembly, scene, frames):
+    """Part by part, joint poses and interface arrows are those of one Data of the whole model.
+
+    The 10-piece assembly (nv 80) is cut into parts.
+    """
+    model = assembly.model
+    assert len(scene.kinematics.parts) > 1
+    data = model.createData()
+    for frame in (frames[0], frames[-1]):
+        pin.framesForwardKinematics(model, data, frame.q)
+        state = scene.state(frame)
+        for joint in scene.joints:
+            pose = state.poses[scene._joint_path(joint)]
+            placement = pin.XYZQUATToSE3(np.concatenate([pose.position, pose.quaternion]))
+            assert placement.isApprox(data.oMi[joint], 1e-12), model.names[joint]
+        for interface in assembly.interfaces:
+            arrow = next(a for a in frame.arrows if a.name == interface.name)
+            point = interface.point
+            tail = data.oMf[model.getFrameId(point.frame)].act(point.offset)
+            assert arrow.origin == pytest.approx(tail, abs=1e-12), interface.name
+
+
+def test_an_equilibrium_without_its_kinematics_places_the_arrows_all_the_same(assembly):
+    """An ExoEquilibrium made by hand (no evaluation kept) is placed by kinematics of its own."""
+    result = ExoskeletonSolver(assembly).solve(posture(assembly.human, "stoop"))
+    by_hand = dataclasses.replace(
+        result, equilibrium=dataclasses.replace(result.equilibrium, evaluation=None))
+    kept, own = frame_from_equilibrium(assembly, result), frame_from_equilibrium(assembly, by_hand)
+    assert [a.name for a in own.arrows] == [a.name for a in kept.arrows]
+    for mine, theirs in zip(own.arrows, kept.arrows, strict=True):
+        assert mine.origin == pytest.approx(theirs.origin, abs=1e-12)
+        assert np.array_equal(mine.vector, theirs.vector)
+
+
+def test_a_200_piece_device_is_drawn_in_bounded_memory(tmp_path):
+    """The scene and a frame of two 200-piece beams on the human stay within 1 GB.
+
+    One Data of the whole model (nv 460) would take 6 GB; measured in a process of its own.
+    """
+    script = tmp_path / "draw.py"
+    script.write_text(
+        "import resource\n"
+        "from pinprbm.body.human import load_human\n"
+        "from pinprbm.body.postures import posture\n"
+        "from pinprbm.exo.assembly import Assembly, ExoskeletonOptions\n"
+        "from pinprbm.exo.equilibrium import ExoskeletonSolver\n"
+        "from pinprbm.viewer.live import frame_from_equilibrium\n"
+        "from pinprbm.viewer.scene import Scene\n"
+        "human = load_human()\n"
+        "assembly = Assembly(human, ExoskeletonOptions(lower_pieces=200))\n"
+        "result = ExoskeletonSolver(assembly).solve(posture(human, 'standing'))\n"
+        "state = Scene(assembly).state(frame_from_equilibrium(assembly, result))\n"
+        "print(assembly.model.nv, len(state.poses),\n"
+        "      resource.getrusage(resource.RUSAGE_SELF).ru_maxrss // 1024)\n"
+    )
+    run = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
+                         timeout=300)
+    assert run.returncode == 0, run.stderr
+    nv, poses, megabytes = map(int, run.stdout.split())
+    assert nv == 460 and poses > 400
+    assert megabytes < 1024
 
 
 def test_human_alone_and_bad_frames():
