@@ -230,6 +230,13 @@ MUTANTS = [
            "    if noisy is inputs.trial and subject is inputs.subject:",
            "    if subject is inputs.subject:",
            "uncertainty: samples with noisy markers take the given markers' kinematics"),
+    Mutant("restriction-wy-half-term", "pinprbm/statics/null_space.py",
+           "x -= 0.5 * v @ (t.T @ (v.T @ x))", "x -= v @ (t.T @ (v.T @ x))",
+           "null space: the compact WY restriction's V S V^T term counted twice"),
+    Mutant("restriction-rank-unchecked", "pinprbm/statics/null_space.py",
+           "if singular[-1] > RANK_TOLERANCE * max(1.0, singular[0])",
+           "if singular[-1] >= 0.0",
+           "null space: dependent rows taken as independent (a motion of the null space lost)"),
 ]
 
 

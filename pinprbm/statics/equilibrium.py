@@ -34,6 +34,7 @@ from .constraints import Constraint, LinearConstraint
 from .kinematics import Curvature, Evaluation
 from .lookup import one_dof_index
 from .model_order import is_depth_first
+from .null_space import Restriction, restrict
 from .parts import ModelParts
 from .potential import Gravity, PotentialTerm, Springs
 from .springs import SpringJoint
@@ -277,15 +278,6 @@ def _lagrangian_hessian(problem, lin: _Linearisation, multipliers: dict[str, np.
     return 0.5 * (hessian + hessian.T)
 
 
-def _null_space(active: np.ndarray, n: int) -> np.ndarray:
-    """Orthonormal basis (n x k) of the null space of the rows of `active`."""
-    if active.shape[0] == 0:
-        return np.eye(n)
-    _, singular, vt = np.linalg.svd(active)
-    rank = int(np.sum(singular > 1e-10 * max(1.0, singular[0])))
-    return vt[rank:].T
-
-
 def _violation(lin: _Linearisation) -> float:
     equality = float(np.abs(lin.c_eq).max()) if lin.c_eq.size else 0.0
     return max(equality, float(lin.c_in.max()) if lin.c_in.size else 0.0, 0.0)
@@ -477,26 +469,27 @@ def _positive_definite(matrix: np.ndarray) -> bool:
 
 @dataclass
 class _Stability:
-    """The Lagrangian Hessian reduced to the active constraints' null space.
+    """The Lagrangian Hessian restricted to the active constraints' null space.
 
     Attributes:
         min_eigenvalue: Its smallest eigenvalue [N m / rad] (None: empty null space).
-        motions: The null space's dimension.
-        basis: Orthonormal basis of the null space (n x motions).
-        reduced: The reduced Hessian (motions x motions).
+        restriction: The restricted Hessian and its basis.
     """
 
     min_eigenvalue: float | None
-    motions: int
-    basis: np.ndarray
-    reduced: np.ndarray
+    restriction: Restriction
+
+    @property
+    def motions(self) -> int:
+        """The null space's dimension."""
+        return self.restriction.motions
 
     def direction(self) -> np.ndarray:
         """The free joints' motion of the smallest eigenvalue.
 
         Eigenvalues alone are cheaper: the vector is computed only to leave an unstable point.
         """
-        return self.basis @ np.linalg.eigh(self.reduced)[1][:, 0]
+        return self.restriction.lift(np.linalg.eigh(self.restriction.matrix)[1][:, 0])
 
 
 def _stability(state: _Iterate, tol: float) -> _Stability:
@@ -511,11 +504,10 @@ def _stability(state: _Iterate, tol: float) -> _Stability:
         at_bound |= (state.x <= state.lower + 1e-12) | (state.x >= state.upper - 1e-12)
     if at_bound.any():
         active.append(np.eye(n)[at_bound])
-    basis = _null_space(np.concatenate(active) if len(active) > 1 else active[0], n)
-    if basis.shape[1] == 0:
-        return _Stability(None, 0, basis, np.zeros((0, 0)))
-    reduced = basis.T @ hessian @ basis
-    return _Stability(float(np.linalg.eigvalsh(reduced)[0]), basis.shape[1], basis, reduced)
+    restriction = restrict(hessian, np.concatenate(active) if len(active) > 1 else active[0])
+    if restriction.motions == 0:
+        return _Stability(None, restriction)
+    return _Stability(float(np.linalg.eigvalsh(restriction.matrix)[0]), restriction)
 
 
 def solve_equilibrium(
