@@ -237,6 +237,12 @@ MUTANTS = [
            "if singular[-1] > RANK_TOLERANCE * max(1.0, singular[0])",
            "if singular[-1] >= 0.0",
            "null space: dependent rows taken as independent (a motion of the null space lost)"),
+    Mutant("shape-crossing-one-sided", "pinprbm/beams/shape_checks.py",
+           "crossing = separates & separates.T", "crossing = separates.copy()",
+           "shape checks: a segment whose line parts another's ends taken for a crossing"),
+    Mutant("marginal-taken-for-unstable", "pinprbm/commands/_common.py",
+           "    if equilibrium.marginal:", "    if False:",
+           "CLI: a zero eigenvalue within round-off printed as UNSTABLE"),
 ]
 
 

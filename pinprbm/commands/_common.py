@@ -82,8 +82,12 @@ def json_safe(value):
 
 
 def stability_text(equilibrium) -> str:
-    """'stable (min eigenvalue ... N m/rad)', 'UNSTABLE (...)' or the no-free-motion case."""
+    """'stable (min eigenvalue ... N m/rad)', 'UNSTABLE (...)', marginal, or no free motion."""
     if equilibrium.min_eigenvalue is None:
         return "stable (the constraints leave no free motion: no eigenvalue to report)"
+    if equilibrium.marginal:
+        return (f"MARGINAL (min eigenvalue {equilibrium.min_eigenvalue:.4g} N m/rad, zero within "
+                f"its round-off {equilibrium.stability_tolerance:.2g}: neither stable nor "
+                "unstable shown)")
     state = "stable" if equilibrium.stable else "UNSTABLE"
     return f"{state} (min eigenvalue {equilibrium.min_eigenvalue:.4g} N m/rad)"

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 
 import numpy as np
 
@@ -26,6 +27,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     """Solve and print the tip, the joint angles and the solver's figures."""
     from ..beams.cantilever import Cantilever
+    from ..beams.shape_checks import shape_warnings
 
     force = finite("--force", args.force)
     moment = finite("--moment", [args.moment])[0]
@@ -39,11 +41,15 @@ def run(args: argparse.Namespace) -> int:
         "iterations": eq.iterations,
         "residual": eq.residual,
         "stable": eq.stable,
+        "marginal": eq.marginal,
         "min_eigenvalue": eq.min_eigenvalue,
         "free_motions": eq.free_motions,
         "ei": beam.ei,
         "load_index": math.hypot(*force) * beam.length**2 / beam.ei,
+        "warnings": shape_warnings(beam.length, result.joint_angles, args.layout),
     }
+    for warning in payload["warnings"]:
+        print(f"pinprbm beam: warning: {warning}", file=sys.stderr)
     if args.json:
         print_json(payload)
         return 0

@@ -50,6 +50,7 @@ def run(args: argparse.Namespace) -> int:
     payload = {
         "posture": args.posture,
         "stable": result.stable,
+        "marginal": result.equilibrium.marginal,
         "min_eigenvalue": result.min_eigenvalue,
         "residual": result.residual,
         "iterations": result.equilibrium.iterations,

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 
 from ..errors import InvalidInputError
 from ._common import add_beam_arguments, beam_from_args, finite, print_json
@@ -40,6 +41,7 @@ def run(args: argparse.Namespace) -> int:
     from ..beams.cantilever import Cantilever
     from ..beams.constraint_force import solve_constraint_force
     from ..beams.inverse import solve_tip_load, tip_load_at
+    from ..beams.shape_checks import shape_warnings
 
     target = finite("--target", args.target)
     beam = beam_from_args(args)
@@ -71,11 +73,15 @@ def run(args: argparse.Namespace) -> int:
             "largest": per_mm.largest, "tangent": per_mm.tangent, "normal": per_mm.normal
         },
         stable=load.equilibrium.stable,
+        marginal=load.equilibrium.marginal,
         min_eigenvalue=load.equilibrium.min_eigenvalue,
         free_motions=load.equilibrium.free_motions,
         stable_under_dead_load=load.dead_load_min_eigenvalue > 0.0,
         ei=beam.ei,
+        warnings=shape_warnings(beam.length, load.equilibrium.q, args.layout),
     )
+    for warning in payload["warnings"]:
+        print(f"pinprbm inverse: warning: {warning}", file=sys.stderr)
     if args.json:
         print_json(payload)
         return 0
@@ -98,7 +104,10 @@ def _print(payload: dict, beam, args: argparse.Namespace) -> None:
     print(f"conditioning: condition number {payload['condition_number']:.4g}; force change per "
           f"1 mm of position error {per_mm['largest']:.4g} N (along the tip tangent "
           f"{per_mm['tangent']:.4g} N, across it {per_mm['normal']:.4g} N)")
-    if not payload["stable"]:
+    if payload["marginal"]:
+        print("warning: the equilibrium is MARGINAL (its least eigenvalue is zero within "
+              "round-off: neither stable nor unstable shown)")
+    elif not payload["stable"]:
         print("warning: the equilibrium is UNSTABLE")
     elif not payload["stable_under_dead_load"]:
         print("note: as a dead load this force would not hold the shape (unstable); it holds "

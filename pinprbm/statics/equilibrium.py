@@ -98,6 +98,9 @@ class Equilibrium:
             when the constraints leave no motion at all (``free_motions == 0``).
         stable: Whether `min_eigenvalue` is positive (beyond round-off); True when the
             constraints leave no motion.
+        stability_tolerance: The round-off bound of `min_eigenvalue` [N m / rad] (1e-10 of the
+            Hessian's largest diagonal entry, or of 1): an eigenvalue within it of zero is
+            :attr:`marginal`.
         free_motions: Dimension of that null space: the motions the constraints leave free.
         energy: Potential energy [J].
         free_joints: Names of the free joints, the order of `gradient`.
@@ -116,9 +119,16 @@ class Equilibrium:
     energy: float
     free_joints: tuple[str, ...]
     free_motions: int = 0
+    stability_tolerance: float = 0.0
     escapes: int = 0
     history: list[float] = field(default_factory=list, repr=False)
     evaluation: Evaluation | None = field(default=None, repr=False, compare=False)
+
+    @property
+    def marginal(self) -> bool:
+        """Whether `min_eigenvalue` is zero within round-off: shown neither stable nor unstable."""
+        smallest = self.min_eigenvalue
+        return smallest is not None and abs(smallest) <= self.stability_tolerance
 
 
 class EquilibriumProblem:
@@ -549,10 +559,10 @@ def solve_equilibrium(
             found = _stability(state, tol)
             min_eig, motions = found.min_eigenvalue, found.motions
             if motions == 0:
-                return state.result(iteration, residual, violation, None, True, 0)
+                return state.result(iteration, residual, violation, None, True, 0, tol)
             if min_eig >= -tol or not options.escape_unstable or state.escapes >= 8:
                 return state.result(iteration, residual, violation, min_eig, min_eig > tol,
-                                    motions)
+                                    motions, tol)
             state.escape(found.direction())
         elif stationary and (_violation_is_stationary(state.lin) or state.stalled()):
             # At (or creeping near) a stationary point of the constraints' violation itself (a
@@ -681,7 +691,8 @@ class _Iterate:
         self.x, self.q, self.lin = _escape(self.problem, self.q, self.x, direction, self.lower,
                                            self.upper, self.trust, self.penalty)
 
-    def result(self, iteration, residual, violation, min_eig, stable, motions) -> Equilibrium:
+    def result(self, iteration, residual, violation, min_eig, stable, motions,
+               tolerance) -> Equilibrium:
         return Equilibrium(
             q=self.q,
             iterations=iteration,
@@ -691,6 +702,7 @@ class _Iterate:
             min_eigenvalue=min_eig,
             free_motions=motions,
             stable=stable,
+            stability_tolerance=tolerance,
             energy=self.lin.energy,
             free_joints=self.problem.free_joints,
             escapes=self.escapes,

@@ -206,6 +206,23 @@ def test_a_step_cut_by_the_trust_region_is_not_taken_for_equilibrium():
         result.equilibrium.residual, abs=1e-9)
 
 
+def test_a_neutral_equilibrium_is_marginal_not_unstable():
+    """A hinge with no spring, load or gravity: its zero eigenvalue is marginal, said so."""
+    from pinprbm.commands._common import stability_text
+
+    model = pin.Model()
+    hinge = model.addJoint(0, pin.JointModelRZ(), pin.SE3.Identity(), "hinge")
+    model.appendBodyToJoint(hinge, pin.Inertia.FromSphere(1.0, 0.1), pin.SE3.Identity())
+    result = solve_equilibrium(EquilibriumProblem(model, ["hinge"], gravity=False),
+                               pin.neutral(model))
+    assert result.min_eigenvalue == 0.0 and result.stability_tolerance > 0.0
+    assert result.marginal and not result.stable
+    assert stability_text(result).startswith("MARGINAL (min eigenvalue 0 N m/rad")
+    loaded = Cantilever(BEAM, 3).solve([0.0, -5.0]).equilibrium
+    assert loaded.stable and not loaded.marginal
+    assert 0.0 < loaded.stability_tolerance < 1e-9 * loaded.min_eigenvalue
+
+
 def test_no_free_motion_is_reported_as_such():
     """Two pieces with the tip held at a point leave no motion: no eigenvalue, stable."""
     beam = Cantilever(BEAM, 2)
