@@ -571,14 +571,33 @@ def solve_equilibrium(
             # curvature, or give up.
             direction = _infeasibility_direction(problem, state.lin, tol)
             if direction is None or state.escapes >= 8 or iteration == options.max_iterations:
+                reason = ("the constraints' violation stopped falling where no step of their "
+                          "linearisation reduces it")
                 break
             state.escape(direction)
-        elif iteration == options.max_iterations or not state.step(options):
+        elif iteration == options.max_iterations:
+            reason = _budget_reason(state, options)
+            break
+        elif not state.step(options):
+            reason = ("no step lowered the merit function (the trust region shrank below 1e-10 "
+                      "rad)")
             break
     raise NotConvergedError(
-        "equilibrium solve did not converge", q=state.q, residual=state.history[-1],
+        f"equilibrium solve did not converge: {reason}", q=state.q, residual=state.history[-1],
         iterations=iteration, violation=_violation(state.lin),
     )
+
+
+def _budget_reason(state: _Iterate, options: SolverOptions) -> str:
+    """Why the iterations ran out: still striding at the largest trust region, or not."""
+    if state.capped >= min(10, options.max_iterations):
+        return (f"its steps were still at the largest trust region ({options.max_trust_region:g} "
+                f"rad a joint) when the {options.max_iterations} iterations ran out, so the "
+                "equilibrium lies further from the start than they reach: check the loads, or "
+                "raise SolverOptions.max_iterations or max_trust_region")
+    first, last = state.history[0], state.history[-1]
+    return (f"the {options.max_iterations} iterations ran out (the residual went from {first:.3g} "
+            f"to {last:.3g})")
 
 
 @dataclass
@@ -597,6 +616,7 @@ class _Iterate:
     trust: float
     penalty: float = 1.0
     escapes: int = 0
+    capped: int = 0  # full steps in a row at the largest trust region, just before now
     history: list[float] = field(default_factory=list)
     violations: list[float] = field(default_factory=list)
     y: dict[str, np.ndarray] = field(init=False)  # views of y_eq and y_in by constraint name
@@ -678,7 +698,9 @@ class _Iterate:
         self.y_eq += alpha * (y_eq - self.y_eq)  # in place: the views in self.y follow
         self.y_in += alpha * (z_in - self.y_in)
         self.bound_y = self.bound_y + alpha * (z_box - self.bound_y)
-        if alpha == 1.0 and np.any(np.abs(step) >= 0.999 * box):
+        at_box = alpha == 1.0 and bool(np.any(np.abs(step) >= 0.999 * box))
+        self.capped = self.capped + 1 if at_box and self.trust >= options.max_trust_region else 0
+        if at_box:
             self.trust = min(2.0 * self.trust, options.max_trust_region)
         elif alpha < 0.5:
             self.trust = max(0.5 * self.trust, 1e-3)

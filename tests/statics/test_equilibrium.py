@@ -223,6 +223,20 @@ def test_a_neutral_equilibrium_is_marginal_not_unstable():
     assert 0.0 < loaded.stability_tolerance < 1e-9 * loaded.min_eigenvalue
 
 
+def test_a_solve_that_runs_out_of_iterations_says_why():
+    """Still striding at the largest trust region, or just short of the tolerance: each said."""
+    beam = Cantilever(BEAM, 10)
+    # 1e6 N m turns each joint by 10914 rad: 2 rad a step cannot get there in 200 iterations.
+    with pytest.raises(NotConvergedError, match=r"still at the largest trust region \(2 rad a "
+                       r"joint\) when the 200 iterations ran out") as far:
+        beam.solve([0.0, 0.0], 1e6)
+    assert far.value.iterations == 200
+    with pytest.raises(NotConvergedError, match=r"the 2 iterations ran out \(the residual went "
+                       r"from 7\.29 to 3\.15e-05\)") as short:
+        beam.solve([0.0, -5.0], options=SolverOptions(max_iterations=2))
+    assert short.value.residual > 1e-8
+
+
 def test_no_free_motion_is_reported_as_such():
     """Two pieces with the tip held at a point leave no motion: no eigenvalue, stable."""
     beam = Cantilever(BEAM, 2)
