@@ -6,6 +6,7 @@ import pickle
 import socket
 import time
 from dataclasses import fields, replace
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -21,6 +22,7 @@ from pinprbm.studies.sweep import (
     Design,
     SweepInputs,
     designs_of,
+    outcomes,
     parse_assignment,
     plan,
     run_design,
@@ -304,3 +306,26 @@ def test_a_foot_bushing_rate_needs_the_bushing_attachment():
         plan(["foot_stiffness=1e4,1e5"])
     designs = plan(["foot_attachment=bushing", "foot_stiffness=1e4,1e5"])
     assert [d.exoskeleton_options().foot_stiffness for d in designs] == [1e4, 1e5]
+
+
+def test_every_interface_that_carries_a_moment_has_its_peak_moment():
+    """A root interface not called pelvis still gets its peak moment; point contacts do not.
+
+    Point contacts carry a moment of exactly 0; failed (NaN) frames are left out.
+    """
+    frames = 3
+    columns = {"exo_converged": np.array([1.0, 1.0, 0.0]), "exo_stable": np.ones(frames)}
+    for interface, moment in (("waist", [[0.0, 3.0, 4.0], [0.0, -6.0, 8.0], [np.nan] * 3]),
+                              ("left_foot", [[0.0] * 3, [0.0] * 3, [np.nan] * 3])):
+        for k, axis in enumerate("xyz"):
+            columns[f"exo_{interface}_f{axis}"] = np.array([1.0, 2.0, np.nan])
+            columns[f"exo_{interface}_m{axis}"] = np.array(moment)[:, k]
+    result = SimpleNamespace(l5s1_extension=np.array([1.0, 2.0, np.nan]),
+                             time=np.arange(frames) * 0.02,
+                             l5s1_compression_with_extensors=np.ones(frames),
+                             extra_columns=columns)
+    row = outcomes(result)
+    assert row["peak_waist_moment_Nm"] == pytest.approx(10.0)
+    assert "peak_left_foot_moment_Nm" not in row
+    assert row["peak_waist_force_N"] == pytest.approx(2.0 * math.sqrt(3.0))
+    assert row["frames_converged"] == 2.0
