@@ -96,13 +96,19 @@ class ExoEquilibrium:
     def bows(self) -> dict[str, float]:
         """Largest distance of each held beam (the lower springs) from its chord [m].
 
-        Positive when the beam bows rearward (toward world -x).
+        Over its nodes and its springs (the corners of its pieces: a 1-piece beam bends at its
+        centre). Positive when the beam bows rearward (toward world -x).
         """
         ev = self.equilibrium.evaluation
-        return {
-            name: _rearward_bow([ev.placement(f).translation for f in self.beams[name].node_frames])
-            for name in self.held_beams
-        }
+        model = ev.model
+
+        def points(prbm):
+            nodes = [ev.placement(frame).translation for frame in prbm.node_frames]
+            springs = [ev.joint_placement(model.getJointId(joint)).translation
+                       for joint in prbm.bending_joints]
+            return [nodes[0], *springs, *nodes[1:]]  # the chord's ends first and last
+
+        return {name: _rearward_bow(points(self.beams[name])) for name in self.held_beams}
 
 
 class ExoskeletonSolver:
@@ -257,7 +263,10 @@ def _force_wrench(force: np.ndarray) -> np.ndarray:
 
 
 def _rearward_bow(nodes: list[np.ndarray]) -> float:
-    """Signed largest distance [m] of the nodes from the chord, positive toward world -x."""
+    """Signed largest distance [m] of the points from the chord of the first and last one.
+
+    Positive toward world -x; 0 when no point is off the chord by more than 1e-12 of it.
+    """
     nodes = np.array(nodes)
     start, end = nodes[0], nodes[-1]
     chord = (end - start) / np.linalg.norm(end - start)
@@ -265,4 +274,6 @@ def _rearward_bow(nodes: list[np.ndarray]) -> float:
     offsets -= np.outer(offsets @ chord, chord)
     distances = np.linalg.norm(offsets, axis=1)
     far = int(np.argmax(distances))
+    if distances[far] <= 1e-12 * np.linalg.norm(end - start):
+        return 0.0
     return float(np.copysign(distances[far], -offsets[far, 0]))

@@ -184,6 +184,11 @@ class Evaluation:
         self.current()
         return pin.SE3(self.parts.frame_placement(name))
 
+    def joint_placement(self, joint: int) -> pin.SE3:
+        """World placement of joint `joint` (an id of the whole model; a copy, as above)."""
+        self.current()
+        return pin.SE3(self.parts.joint_placement(joint))
+
     def rotation(self, name: str) -> np.ndarray:
         """World orientation (3 x 3) of frame `name`."""
         return self.placement(name).rotation

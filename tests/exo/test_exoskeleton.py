@@ -1,6 +1,7 @@
 """The exoskeleton on the human: postures, balance of wrenches, loops, branches, bad input."""
 
 import json
+import math
 import subprocess
 import sys
 
@@ -197,3 +198,20 @@ def test_converges_stable_for_any_piece_count(human, pieces, name):
     assert result.stable and result.residual < 1e-8
     assert result.equilibrium.constraint_violation < 1e-10
     assert all(bow > 0.05 for bow in result.bows.values())  # rearward, as at 10 pieces
+
+
+def test_a_one_piece_spring_bows_at_its_centre(human):
+    """One piece bends at its centre: the bow is that corner's height over the chord.
+
+    Two rigid halves of L/2 over a chord c: sqrt((L/2)^2 - (c/2)^2), rearward.
+    """
+    result = ExoskeletonSolver(Assembly(human, ExoskeletonOptions(lower_pieces=1))).solve(
+        posture(human, "standing"))
+    ev = result.equilibrium.evaluation
+    for name in result.held_beams:
+        beam = result.beams[name]
+        chord = np.linalg.norm(ev.placement(beam.tip_frame).translation
+                               - ev.placement(beam.node_frames[0]).translation)
+        half = 0.5 * beam.beam.length
+        assert result.bows[name] == pytest.approx(math.sqrt(half**2 - (0.5 * chord) ** 2),
+                                                  rel=1e-9)
