@@ -4,9 +4,10 @@ A PRBM is an equilibrium of its pieces and springs whatever the load; two of its
 no strip's, and :func:`shape_warnings` names them:
 
 - a joint that turns more than :data:`COARSE_JOINT_DEG`: its pieces stand for the arc they
-  replace by a chord 2.6 % shorter (1 - sin(t/2) / (t/2)), and the cantilever's tip is then 0.4
-  to 1.9 % of L off the exact elastica (5, 10 and 20 pieces at 51 to 62 deg, load index 10 to
-  100, measured); the error shrinks like 1 / N^2;
+  replace by a chord 2.6 % shorter (1 - sin(t/2) / (t/2)). Measured against the exact elastica
+  (tip forces along -90, -120, 150 and -170 deg), a cantilever whose largest joint turns 45 deg
+  has its tip about 10 / N % of L off: 3.2-5.7 % with 2 pieces, 1.3-2.0 % with 5, 0.6-1.0 % with
+  10, 0.3-0.5 % with 20; more beyond 45 deg;
 - a joint wound past 180 deg: a loop of the strip within one piece (1e6 N down on 40 pieces of
   a 0.8 m strip of EI 7.33 N m^2 winds one by 347 deg);
 - a centre line that crosses itself: pinprbm models no contact, so the pieces pass through each
@@ -45,18 +46,22 @@ def first_crossing(points: np.ndarray) -> tuple[int, int] | None:
     """The first two segments (i < j) of the polyline `points` that cross, or None.
 
     Segment i runs from point i to point i + 1; neighbours share a point and do not count, nor
-    do segments that only touch or overlap along a line.
+    do segments that only touch or overlap along a line: a point within 1e-9 (as the sine of its
+    angle) of a segment's line is on it, so that round-off on a straight run is no crossing.
     """
     start, end = points[:-1], points[1:]
     if start.shape[0] < 3:
         return None
     along = end - start
+    length = np.linalg.norm(along, axis=1)[:, None]
 
-    def side(origin, direction, point):  # cross(direction, point - origin), all pairs
-        offset = point[None, :, :] - origin[:, None, :]
-        return direction[:, None, 0] * offset[..., 1] - direction[:, None, 1] * offset[..., 0]
+    def side(point):  # -1, 0 or 1: where `point` lies from each segment's line, all pairs
+        offset = point[None, :, :] - start[:, None, :]
+        value = along[:, None, 0] * offset[..., 1] - along[:, None, 1] * offset[..., 0]
+        on_line = np.abs(value) <= 1e-9 * length * np.linalg.norm(offset, axis=2)
+        return np.where(on_line, 0.0, np.sign(value))
 
-    separates = (side(start, along, start) * side(start, along, end)) < 0.0
+    separates = (side(start) * side(end)) < 0.0
     crossing = separates & separates.T  # each segment separates the other's ends
     crossing &= np.triu(np.ones(crossing.shape, dtype=bool), 2)
     pairs = np.argwhere(crossing)
@@ -80,8 +85,9 @@ def shape_warnings(length: float, joint_angles, layout: str = "mid") -> list[str
         else:
             warnings.append(
                 f"{turn} (more than {COARSE_JOINT_DEG:g}): the pieces follow the bend coarsely "
-                "(the tip of a cantilever so bent is 0.4 to 2 % of L off the exact elastica); "
-                "more pieces resolve it"
+                f"(a cantilever's tip is about 10/N = {10.0 / degrees.size:.2g} % of L off the "
+                "exact elastica when its largest joint turns 45 deg, more beyond); more pieces "
+                "resolve it"
             )
     points = chain_points(length, angles, layout)
     crossing = first_crossing(points)

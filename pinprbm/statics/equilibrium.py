@@ -99,8 +99,8 @@ class Equilibrium:
         stable: Whether `min_eigenvalue` is positive (beyond round-off); True when the
             constraints leave no motion.
         stability_tolerance: The round-off bound of `min_eigenvalue` [N m / rad] (1e-10 of the
-            Hessian's largest diagonal entry, or of 1): an eigenvalue within it of zero is
-            :attr:`marginal`.
+            potential's Hessian's largest diagonal entry, or of 1): an eigenvalue within it of
+            zero is :attr:`marginal`.
         free_motions: Dimension of that null space: the motions the constraints leave free.
         energy: Potential energy [J].
         free_joints: Names of the free joints, the order of `gradient`.
@@ -549,6 +549,7 @@ def solve_equilibrium(
             f"start configuration must have {problem.model.nq} finite values, got size {q.size}"
         )
     state = _Iterate.start(problem, q, options, multipliers)
+    reason = None
     for iteration in range(options.max_iterations + 1):
         residual, violation, dual = state.optimality()
         state.history.append(residual)
@@ -579,9 +580,12 @@ def solve_equilibrium(
             reason = _budget_reason(state, options)
             break
         elif not state.step(options):
-            reason = ("no step lowered the merit function (the trust region shrank below 1e-10 "
-                      "rad)")
+            reason = ("no step could be taken (the step's QP failed or no step lowered the merit "
+                      "function until the trust region shrank below 1e-10 rad)")
             break
+    if reason is None:  # the last iteration stepped off an unstable point
+        reason = (f"the {options.max_iterations} iterations ran out just as the solver stepped "
+                  "off an unstable equilibrium")
     raise NotConvergedError(
         f"equilibrium solve did not converge: {reason}", q=state.q, residual=state.history[-1],
         iterations=iteration, violation=_violation(state.lin),
@@ -679,6 +683,7 @@ class _Iterate:
         pulling = self.y_in > 0.0
         qp = _solve_qp(hessian, lin, (self.lower - x, self.upper - x), box, pulling)
         if qp is None:
+            self.capped = 0
             self.trust *= 0.25
             return self.trust >= 1e-10
         step, y_eq, z_in, z_box = qp
@@ -693,6 +698,7 @@ class _Iterate:
         self.penalty = max(self.penalty, 2.0 * largest)
         alpha, q_new, lin_new = _line_search(problem, self.q, x, step, lin, hessian, self.penalty)
         if lin_new is None:
+            self.capped = 0
             self.trust *= 0.25
             return self.trust >= 1e-10
         self.y_eq += alpha * (y_eq - self.y_eq)  # in place: the views in self.y follow
@@ -710,6 +716,7 @@ class _Iterate:
     def escape(self, direction: np.ndarray) -> None:
         """Step off an unstable stationary point along `direction`."""
         self.escapes += 1
+        self.capped = 0
         self.x, self.q, self.lin = _escape(self.problem, self.q, self.x, direction, self.lower,
                                            self.upper, self.trust, self.penalty)
 

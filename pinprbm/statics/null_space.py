@@ -9,7 +9,7 @@ compact WY form Q = I - V T V^T (V n x m, T m x m upper triangular, T^-1 = diag(
 strictly-upper(V^T V)), so that Q^T H Q = H - X V^T - V X^T with X = H V T - V (T^T V^T H V T) / 2:
 O(n^2 m), 1 ms at n = 420. Up to :data:`EXPLICIT_UP_TO` joints, where numpy's overhead per call
 outweighs the products (40 against 79 us at n = 38, m = 8), and for rows that are dependent
-(a singular value within 1e-10 of the largest, or of 1), the basis is explicit, from the rows'
+(a singular value below 1e-10 times the largest, or 1), the basis is explicit, from the rows'
 SVD, whose rank then decides the null space.
 """
 
@@ -21,8 +21,9 @@ import numpy as np
 
 #: Singular values of the rows below this fraction of the largest (or of 1) count as zero.
 RANK_TOLERANCE = 1e-10
-#: Largest n with an explicit basis: both ways cost about 90 us at n = 64, m = 8 (measured).
-EXPLICIT_UP_TO = 64
+#: Largest n with an explicit basis (measured, m = 7, best of 5: 63 against 76 us at n = 64, 86
+#: against 76 us at n = 72).
+EXPLICIT_UP_TO = 70
 
 
 @dataclass

@@ -541,8 +541,9 @@ def outcomes(result: LiftResult) -> dict[str, float]:
     Keys: ``frames``, ``peak_l5s1_extension_Nm``, ``peak_l5s1_time_s``,
     ``mean_l5s1_extension_Nm``, ``peak_l5s1_compression_with_extensors_N``; with the
     exoskeleton also ``peak_<interface>_force_N`` (largest |force| over the frames),
-    ``peak_<interface>_moment_Nm`` (for the interfaces that carry a moment: the bundled
-    device's pelvis), ``peak_<side>_string_tension_N``, ``frames_converged``,
+    ``peak_<root interface>_moment_Nm`` (the first interface, the only one through which the
+    device passes a moment: the bundled device's pelvis), ``peak_<side>_string_tension_N``,
+    ``frames_converged``,
     ``frames_stable``.
     """
     m = result.l5s1_extension
@@ -558,14 +559,13 @@ def outcomes(result: LiftResult) -> dict[str, float]:
     columns = result.extra_columns
     if not columns:
         return row
-    for name in columns:
-        if name.endswith("_fx"):
-            interface = name[len("exo_"):-len("_fx")]
-            force = np.stack([columns[f"exo_{interface}_f{a}"] for a in "xyz"], axis=1)
-            row[f"peak_{interface}_force_N"] = _peak(np.linalg.norm(force, axis=1))
+    interfaces = [name[len("exo_"):-len("_fx")] for name in columns if name.endswith("_fx")]
+    for k, interface in enumerate(interfaces):
+        force = np.stack([columns[f"exo_{interface}_f{a}"] for a in "xyz"], axis=1)
+        row[f"peak_{interface}_force_N"] = _peak(np.linalg.norm(force, axis=1))
+        if k == 0:  # the root interface, first: the others are point contacts, with no moment
             moment = np.stack([columns[f"exo_{interface}_m{a}"] for a in "xyz"], axis=1)
-            if np.any(np.nan_to_num(moment) != 0.0):  # point contacts carry none, exactly
-                row[f"peak_{interface}_moment_Nm"] = _peak(np.linalg.norm(moment, axis=1))
+            row[f"peak_{interface}_moment_Nm"] = _peak(np.linalg.norm(moment, axis=1))
     for name in columns:
         if name.endswith("_string_tension_N"):
             row[f"peak_{name[len('exo_'):]}"] = _peak(columns[name])

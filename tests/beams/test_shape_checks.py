@@ -5,6 +5,8 @@ import math
 
 import numpy as np
 import pytest
+from elastica import solve_elastica
+from scipy.optimize import brentq
 
 from pinprbm.beams.cantilever import Cantilever
 from pinprbm.beams.prbm import BeamProperties
@@ -44,6 +46,15 @@ def test_first_crossing_finds_crossings_and_ignores_touching():
     assert first_crossing(np.column_stack([np.linspace(0, 1, 50), np.zeros(50)])) is None
     back = np.array([[0, 0], [2, 0], [2, 1], [1, 0], [3, 0]], dtype=float)  # runs along itself
     assert first_crossing(back) is None
+    # One bend, then a straight run at an oblique heading: round-off is no crossing.
+    angles = np.zeros(81)
+    angles[63] = -0.36488277980986694
+    assert first_crossing(chain_points(0.8, angles)) is None
+    for seed in range(200):
+        rng = np.random.default_rng(seed)
+        bent = np.zeros(40)
+        bent[rng.integers(40)] = rng.uniform(-2.5, 2.5)
+        assert first_crossing(chain_points(0.8, bent)) is None, seed
 
 
 def test_a_moment_that_winds_the_strip_past_a_full_turn_is_named():
@@ -80,3 +91,19 @@ def test_the_cli_prints_and_keeps_the_warnings_of_a_load_the_pieces_cannot_model
     assert main(["beam", "--ei", "7.33", "--force", "0", "-50", "--json"]) == 0
     out, err = capsys.readouterr()
     assert json.loads(out)["warnings"] == [] and err == ""
+
+
+@pytest.mark.parametrize("pieces", [5, 10])
+def test_the_warnings_error_figure_holds_against_the_exact_elastica(pieces):
+    """With its largest joint at 45 deg, the tip is about 10/N % of L off the exact elastica."""
+    beam = Cantilever(BEAM, pieces)
+    direction = np.array([math.cos(math.radians(-120.0)), math.sin(math.radians(-120.0))])
+
+    def force(index):
+        return index * BEAM.ei / BEAM.length**2 * direction
+
+    index = brentq(lambda i: np.degrees(np.abs(beam.solve(force(i)).joint_angles).max()) - 45.0,
+                   0.1, 100.0, xtol=1e-6)
+    tip = beam.solve(force(index)).tip
+    error = np.linalg.norm(tip - solve_elastica(BEAM.length, BEAM.ei, force(index)).tip())
+    assert 0.5 * 10.0 / pieces < 100.0 * error / BEAM.length < 2.0 * 10.0 / pieces

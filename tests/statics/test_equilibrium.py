@@ -1,5 +1,7 @@
 """The SQP equilibrium solver: constraints, bounds, multipliers, stability and failures."""
 
+import re
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -13,6 +15,7 @@ from pinprbm.errors import InvalidInputError, NotConvergedError, NotFoundError
 from pinprbm.statics.constraints import LinearConstraint, PointOnTarget, StringConstraint
 from pinprbm.statics.equilibrium import EquilibriumProblem, SolverOptions, solve_equilibrium
 from pinprbm.statics.kinematics import Point
+from pinprbm.statics.springs import SpringJoint
 
 BEAM = BeamProperties.from_joint_stiffness(0.8, 0.08, 1.6)  # the study's beam, EI = 7.33 N m^2
 
@@ -232,9 +235,28 @@ def test_a_solve_that_runs_out_of_iterations_says_why():
         beam.solve([0.0, 0.0], 1e6)
     assert far.value.iterations == 200
     with pytest.raises(NotConvergedError, match=r"the 2 iterations ran out \(the residual went "
-                       r"from 7\.29 to 3\.15e-05\)") as short:
+                       r"from (\S+) to (\S+)\)") as short:
         beam.solve([0.0, -5.0], options=SolverOptions(max_iterations=2))
-    assert short.value.residual > 1e-8
+    went = re.search(r"went from (\S+) to (\S+)\)", str(short.value))
+    assert float(went[1]) > float(went[2]) > 1e-8
+    assert float(went[2]) == pytest.approx(short.value.residual, rel=1e-2)
+    # An inverted pendulum (1 kg, 1 m, spring 1 N m/rad) stays at its saddle while a spring
+    # joint beside it converges slowly (the shift that convexifies the step): given just the
+    # iterations that reach the saddle, the last one steps off it.
+    model = pin.Model()
+    for name, mass, offset in (("a", 0.0, 0.0), ("b", 1.0, 5.0)):
+        joint = model.addJoint(0, pin.JointModelRZ(), pin.SE3(np.eye(3), np.array([offset, 0, 0])),
+                               name)
+        model.appendBodyToJoint(joint, pin.Inertia(mass, np.array([0.0, 1.0, 0.0]),
+                                                   np.eye(3) * 1e-3), pin.SE3.Identity())
+    model.gravity.linear = np.array([0.0, -9.81, 0.0])
+    problem = EquilibriumProblem(model, ["a", "b"],
+                                 springs=[SpringJoint("a", 1.0, 0.3), SpringJoint("b", 1.0)])
+    saddle = solve_equilibrium(problem, pin.neutral(model), SolverOptions(escape_unstable=False))
+    assert saddle.min_eigenvalue == pytest.approx(1.0 - 9.81) and not saddle.stable
+    with pytest.raises(NotConvergedError, match="just as the solver stepped off an unstable"):
+        solve_equilibrium(problem, pin.neutral(model),
+                          SolverOptions(max_iterations=saddle.iterations))
 
 
 def test_no_free_motion_is_reported_as_such():

@@ -23,7 +23,7 @@ def reference_eigenvalues(matrix, rows):
 def test_restriction_has_the_eigenvalues_and_the_basis_of_the_null_space(n, m):
     """Both bases give the null space's spectrum, orthonormal and in the null space.
 
-    Explicit up to 64 joints, compact WY above; u^T (Z^T H Z) u = (Z u)^T H (Z u).
+    Explicit up to EXPLICIT_UP_TO joints, compact WY above; u^T (Z^T H Z) u = (Z u)^T H (Z u).
     """
     rng = np.random.default_rng(n + m)
     rows = rng.standard_normal((m, n))

@@ -311,7 +311,8 @@ def test_a_foot_bushing_rate_needs_the_bushing_attachment():
 def test_every_interface_that_carries_a_moment_has_its_peak_moment():
     """A root interface not called pelvis still gets its peak moment; point contacts do not.
 
-    Point contacts carry a moment of exactly 0; failed (NaN) frames are left out.
+    The root interface comes first; failed (NaN) frames are left out, and a design whose every
+    frame failed has the same columns.
     """
     frames = 3
     columns = {"exo_converged": np.array([1.0, 1.0, 0.0]), "exo_stable": np.ones(frames)}
@@ -329,3 +330,7 @@ def test_every_interface_that_carries_a_moment_has_its_peak_moment():
     assert "peak_left_foot_moment_Nm" not in row
     assert row["peak_waist_force_N"] == pytest.approx(2.0 * math.sqrt(3.0))
     assert row["frames_converged"] == 2.0
+    for name in columns:  # every frame failed: the same columns, NaN
+        columns[name] = np.full(frames, np.nan) if name[-3:-1] in ("_f", "_m") else columns[name]
+    failed = outcomes(result)
+    assert failed.keys() == row.keys() and math.isnan(failed["peak_waist_moment_Nm"])

@@ -221,6 +221,20 @@ def test_an_equilibrium_without_its_kinematics_places_the_arrows_all_the_same(as
         assert np.array_equal(mine.vector, theirs.vector)
 
 
+def test_an_earlier_equilibrium_is_drawn_where_it_was_after_later_solves(assembly):
+    """The solver's parts hold the last solve's kinematics: an earlier result is re-placed."""
+    solver = ExoskeletonSolver(assembly)
+    standing = solver.solve(posture(assembly.human, "standing"))
+    solver.solve(posture(assembly.human, "stoop"), standing)
+    model, data = assembly.model, assembly.model.createData()
+    pin.framesForwardKinematics(model, data, standing.q)
+    for arrow, interface in zip(frame_from_equilibrium(assembly, standing).arrows,
+                                assembly.interfaces, strict=True):
+        point = interface.point
+        tail = data.oMf[model.getFrameId(point.frame)].act(point.offset)
+        assert arrow.origin == pytest.approx(tail, abs=1e-12), interface.name
+
+
 def test_a_200_piece_device_is_drawn_in_bounded_memory(tmp_path):
     """The scene and a frame of two 200-piece beams on the human stay within 1 GB.
 
