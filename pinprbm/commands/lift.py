@@ -199,6 +199,7 @@ def quality_checks(inputs, baseline, result):
         checks.append(quality.box_mass_check(inputs.options.box_mass, inputs.measured.mass))
     if result.exoskeleton:
         checks.append(quality.exoskeleton_check(result))
+        checks.append(quality.exoskeleton_joint_check(result))
     return checks
 
 

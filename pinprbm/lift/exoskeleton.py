@@ -12,7 +12,10 @@ on the human with its own table columns:
   right_glove);
 - ``exo_<side>_string_tension_N`` [N];
 - ``exo_stable`` (1 or 0), ``exo_min_eigenvalue_Nm_per_rad``, ``exo_residual_Nm``,
-  ``exo_iterations``, ``exo_converged`` (1 or 0).
+  ``exo_iterations``, ``exo_converged`` (1 or 0);
+- ``exo_largest_joint_angle_deg``: the largest |angle| of any joint of the device's PRBM beams
+  (past :data:`~pinprbm.beams.shape_checks.COARSE_JOINT_DEG` their pieces follow the bend
+  coarsely: the lift's quality checks say so).
 
 The foot attachments' hardware sits on the human's feet; its weight is passed to the dynamics
 as a load on the foot. A frame whose equilibrium cannot be found is retried from the unloaded
@@ -73,6 +76,10 @@ class TrialExoskeleton:
                           for h in self.assembly.fitting.hardware]
         self._columns = {interface.name: [f"exo_{interface.name}_{axis}" for axis in AXES]
                          for interface in self.assembly.interfaces}
+        model = self.assembly.model
+        self._beam_q = np.array([model.joints[model.getJointId(joint)].idx_q
+                                 for beam in self.assembly.beams.values()
+                                 for joint in beam.joints], dtype=int)
 
     def solve_frame(self, q_human: np.ndarray, frame_index: int) -> ExoFrameResult:
         """Solve the exoskeleton on `q_human`; return its wrenches on the human and columns."""
@@ -123,4 +130,6 @@ class TrialExoskeleton:
         columns["exo_min_eigenvalue_Nm_per_rad"] = np.nan if smallest is None else smallest
         columns["exo_residual_Nm"] = result.residual if ok else np.nan
         columns["exo_iterations"] = float(result.equilibrium.iterations) if ok else np.nan
+        columns["exo_largest_joint_angle_deg"] = (
+            float(np.degrees(np.abs(result.q[self._beam_q]).max(initial=0.0))) if ok else np.nan)
         return ExoFrameResult(wrenches=wrenches, columns=columns, valid=ok)

@@ -161,6 +161,18 @@ def exoskeleton_check(result) -> Check:
                  f"exoskeleton frames not solved (of {converged.size})")
 
 
+def exoskeleton_joint_check(result) -> Check:
+    """The largest PRBM joint angle of the exoskeleton over the frames, against 45 deg."""
+    from ..beams.shape_checks import COARSE_JOINT_DEG
+
+    angles = result.extra_columns["exo_largest_joint_angle_deg"]
+    largest = float(np.nanmax(angles)) if np.any(np.isfinite(angles)) else math.nan
+    where = f"frame {int(np.nanargmax(angles))}; " if math.isfinite(largest) else ""
+    return Check("exo_largest_joint_angle", largest, COARSE_JOINT_DEG, "deg",
+                 f"largest joint angle of the exoskeleton's springs ({where}beyond the limit "
+                 "their pieces follow the bend coarsely)")
+
+
 def report_json(frames: int, converged: int, box_mass: float | None, box_source: str,
                 plates: dict[str, str], checks: list[Check]) -> str:
     """The report (``--report``): valid JSON, None (null) for any number that is not finite.

@@ -543,7 +543,7 @@ def outcomes(result: LiftResult) -> dict[str, float]:
     exoskeleton also ``peak_<interface>_force_N`` (largest |force| over the frames),
     ``peak_<root interface>_moment_Nm`` (the first interface, the only one through which the
     device passes a moment: the bundled device's pelvis), ``peak_<side>_string_tension_N``,
-    ``frames_converged``,
+    ``largest_exo_joint_angle_deg``, ``frames_converged``,
     ``frames_stable``.
     """
     m = result.l5s1_extension
@@ -569,6 +569,7 @@ def outcomes(result: LiftResult) -> dict[str, float]:
     for name in columns:
         if name.endswith("_string_tension_N"):
             row[f"peak_{name[len('exo_'):]}"] = _peak(columns[name])
+    row["largest_exo_joint_angle_deg"] = _peak(columns["exo_largest_joint_angle_deg"])
     row["frames_converged"] = float(np.sum(columns["exo_converged"] == 1.0))
     row["frames_stable"] = float(np.sum(columns["exo_stable"] == 1.0))
     return row

@@ -1,5 +1,7 @@
 """The lifting trial with the exoskeleton: every frame solved, loads plausible and consistent."""
 
+import math
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -111,3 +113,15 @@ def test_exoskeleton_weighs_on_the_pelvis_balance(exo_lift, lift_result, subject
     change = result.pelvis_residual[:, :3] - lift_result.pelvis_residual[:, :3]
     weight = -mass * assembly.model.gravity.linear
     np.testing.assert_allclose(change, np.tile(weight, (change.shape[0], 1)), atol=1e-2)
+
+
+def test_largest_joint_angle_is_that_of_the_springs_joints(exo_lift):
+    """exo_largest_joint_angle_deg is the largest |q| of the beams' joints: 31.6 deg on stoop1."""
+    exoskeleton, result = exo_lift
+    model = exoskeleton.assembly.model
+    joints = [joint for beam in exoskeleton.assembly.beams.values() for joint in beam.joints]
+    expected = [max(abs(math.degrees(r.q[model.joints[model.getJointId(j)].idx_q]))
+                    for j in joints) for r in exoskeleton.results]
+    angles = result.extra_columns["exo_largest_joint_angle_deg"]
+    assert angles == pytest.approx(expected, abs=1e-9)
+    assert 25.0 < angles.max() < 45.0  # regression pin: 31.6 deg (the checks pass)

@@ -77,3 +77,15 @@ def test_static_weight_check():
 def test_com_height_of_the_subject(subject):
     """The subject's centre of mass stands 0.9 to 1.1 m above the soles (a 1.8 m man's 55 %)."""
     assert 0.9 < quality.com_height(subject) < 1.1
+
+
+def test_exoskeleton_joint_check_names_the_frame_and_fails_past_45_degrees():
+    """The largest joint angle over the frames, NaN frames left out, against 45 deg."""
+    def check(angles):
+        columns = {"exo_largest_joint_angle_deg": np.array(angles, dtype=float)}
+        return quality.exoskeleton_joint_check(SimpleNamespace(extra_columns=columns))
+
+    bent = check([10.0, 50.0, math.nan])
+    assert bent.value == 50.0 and not bent.passed and "frame 1;" in bent.line()
+    assert check([31.6, 44.9]).passed
+    assert not check([math.nan, math.nan]).passed  # nothing solved: nothing to pass

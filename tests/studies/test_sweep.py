@@ -315,7 +315,8 @@ def test_every_interface_that_carries_a_moment_has_its_peak_moment():
     frame failed has the same columns.
     """
     frames = 3
-    columns = {"exo_converged": np.array([1.0, 1.0, 0.0]), "exo_stable": np.ones(frames)}
+    columns = {"exo_converged": np.array([1.0, 1.0, 0.0]), "exo_stable": np.ones(frames),
+               "exo_largest_joint_angle_deg": np.array([20.0, 30.0, np.nan])}
     for interface, moment in (("waist", [[0.0, 3.0, 4.0], [0.0, -6.0, 8.0], [np.nan] * 3]),
                               ("left_foot", [[0.0] * 3, [0.0] * 3, [np.nan] * 3])):
         for k, axis in enumerate("xyz"):
@@ -329,7 +330,7 @@ def test_every_interface_that_carries_a_moment_has_its_peak_moment():
     assert row["peak_waist_moment_Nm"] == pytest.approx(10.0)
     assert "peak_left_foot_moment_Nm" not in row
     assert row["peak_waist_force_N"] == pytest.approx(2.0 * math.sqrt(3.0))
-    assert row["frames_converged"] == 2.0
+    assert row["frames_converged"] == 2.0 and row["largest_exo_joint_angle_deg"] == 30.0
     for name in columns:  # every frame failed: the same columns, NaN
         columns[name] = np.full(frames, np.nan) if name[-3:-1] in ("_f", "_m") else columns[name]
     failed = outcomes(result)
