@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 
 import numpy as np
 
@@ -30,6 +31,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Solve and print the interface wrenches, string tensions, deflections and stability."""
+    from ..beams.shape_checks import COARSE_JOINT_DEG
     from ..body.human import load_human
     from ..body.postures import posture
     from ..exo.assembly import Assembly, ExoskeletonOptions
@@ -61,7 +63,17 @@ def run(args: argparse.Namespace) -> int:
         "tip_deflections": {name: d.tolist() for name, d in result.tip_deflections.items()},
         "tip_angles_deg": {name: float(np.degrees(a)) for name, a in result.tip_angles.items()},
         "bows": result.bows,
+        "largest_spring_angle_deg": assembly.largest_spring_angle_deg(result.q),
     }
+    payload["warnings"] = []
+    if payload["largest_spring_angle_deg"] > COARSE_JOINT_DEG:
+        payload["warnings"].append(
+            f"a joint of the device's springs turns {payload['largest_spring_angle_deg']:.1f} deg "
+            f"(more than {COARSE_JOINT_DEG:g}): their pieces follow the bend coarsely; more "
+            "pieces resolve it"
+        )
+    for warning in payload["warnings"]:
+        print(f"pinprbm exo: warning: {warning}", file=sys.stderr)
     if args.json:
         print_json(payload)
         return 0
@@ -79,6 +91,7 @@ def run(args: argparse.Namespace) -> int:
         extra = f", bows {side} {abs(bow) * 1e3:.0f} mm" if bow else ""
         print(f"  {name} tip deflection: {deflection[0] * 1e3:.0f}, {deflection[1] * 1e3:.0f} mm "
               f"(along, across the straight beam){extra}")
+    print(f"  largest joint angle of the springs: {payload['largest_spring_angle_deg']:.1f} deg")
     print(f"{stability_text(result.equilibrium)}, residual {result.residual:.1e} N m, "
           f"{result.equilibrium.iterations} iterations after {result.continuation_iterations} "
           "in the continuation from the unloaded exoskeleton")

@@ -351,6 +351,21 @@ class Assembly:
         tips = {held.device_frame for held in self.fitting.held_tips}
         return tuple(name for name, beam in self.beams.items() if beam.tip_frame in tips)
 
+    @functools.cached_property
+    def spring_joints_q(self) -> np.ndarray:
+        """Configuration indices of every joint of the device's springs (its PRBM beams)."""
+        model = self.model
+        return np.array([model.joints[model.getJointId(joint)].idx_q
+                         for beam in self.beams.values() for joint in beam.joints], dtype=int)
+
+    def largest_spring_angle_deg(self, q: np.ndarray) -> float:
+        """The largest |angle| [deg] of the joints of the device's springs at `q`.
+
+        Past :data:`~pinprbm.beams.shape_checks.COARSE_JOINT_DEG` their pieces follow the bend
+        coarsely.
+        """
+        return float(np.degrees(np.abs(q[self.spring_joints_q]).max(initial=0.0)))
+
     def configuration(self, q_human: np.ndarray, q_exo: np.ndarray | None = None) -> np.ndarray:
         """Assembly configuration from the human's (and optionally the exoskeleton's) part.
 

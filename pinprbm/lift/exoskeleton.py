@@ -76,10 +76,6 @@ class TrialExoskeleton:
                           for h in self.assembly.fitting.hardware]
         self._columns = {interface.name: [f"exo_{interface.name}_{axis}" for axis in AXES]
                          for interface in self.assembly.interfaces}
-        model = self.assembly.model
-        self._beam_q = np.array([model.joints[model.getJointId(joint)].idx_q
-                                 for beam in self.assembly.beams.values()
-                                 for joint in beam.joints], dtype=int)
 
     def solve_frame(self, q_human: np.ndarray, frame_index: int) -> ExoFrameResult:
         """Solve the exoskeleton on `q_human`; return its wrenches on the human and columns."""
@@ -131,5 +127,5 @@ class TrialExoskeleton:
         columns["exo_residual_Nm"] = result.residual if ok else np.nan
         columns["exo_iterations"] = float(result.equilibrium.iterations) if ok else np.nan
         columns["exo_largest_joint_angle_deg"] = (
-            float(np.degrees(np.abs(result.q[self._beam_q]).max(initial=0.0))) if ok else np.nan)
+            assembly.largest_spring_angle_deg(result.q) if ok else np.nan)
         return ExoFrameResult(wrenches=wrenches, columns=columns, valid=ok)

@@ -215,3 +215,17 @@ def test_a_one_piece_spring_bows_at_its_centre(human):
         half = 0.5 * beam.beam.length
         assert result.bows[name] == pytest.approx(math.sqrt(half**2 - (0.5 * chord) ** 2),
                                                   rel=1e-9)
+
+
+def test_exo_names_a_spring_joint_bent_past_45_degrees(capsys):
+    """One piece per lower spring bends its joint by 83 deg standing: a warning, in the JSON too."""
+    from pinprbm.commands import main
+
+    assert main(["exo", "--pieces", "1", "--json"]) == 0
+    out, err = capsys.readouterr()
+    payload = json.loads(out)
+    assert payload["largest_spring_angle_deg"] == pytest.approx(82.9, abs=0.1)
+    assert len(payload["warnings"]) == 1 and "turns 82.9 deg (more than 45)" in err
+    assert main(["exo", "--json"]) == 0
+    out, err = capsys.readouterr()
+    assert json.loads(out)["warnings"] == [] and err == ""
