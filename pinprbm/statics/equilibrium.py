@@ -600,6 +600,13 @@ def _budget_reason(state: _Iterate, options: SolverOptions) -> str:
                 "equilibrium lies further from the start than they reach: check the loads, or "
                 "raise SolverOptions.max_iterations or max_trust_region")
     first, last = state.history[0], state.history[-1]
+    stiffness = float(np.abs(state.lin.hessian.diagonal()).max(initial=0.0))
+    floor = 1e-13 * stiffness * max(1.0, float(np.abs(state.x).max(initial=0.0)))
+    if last <= floor:
+        return (f"the residual is down to {last:.3g}, the round-off of a problem this stiff (its "
+                f"Hessian reaches {stiffness:.3g} N m/rad), which the tolerance "
+                f"{options.tolerance:.3g} asks to beat: loosen SolverOptions.tolerance, or check "
+                "the stiffness (a gain, a bushing)")
     return (f"the {options.max_iterations} iterations ran out (the residual went from {first:.3g} "
             f"to {last:.3g})")
 

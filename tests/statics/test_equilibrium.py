@@ -15,6 +15,7 @@ from pinprbm.errors import InvalidInputError, NotConvergedError, NotFoundError
 from pinprbm.statics.constraints import LinearConstraint, PointOnTarget, StringConstraint
 from pinprbm.statics.equilibrium import EquilibriumProblem, SolverOptions, solve_equilibrium
 from pinprbm.statics.kinematics import Point
+from pinprbm.statics.potential import Bushing
 from pinprbm.statics.springs import SpringJoint
 
 BEAM = BeamProperties.from_joint_stiffness(0.8, 0.08, 1.6)  # the study's beam, EI = 7.33 N m^2
@@ -252,6 +253,11 @@ def test_a_solve_that_runs_out_of_iterations_says_why():
     model.gravity.linear = np.array([0.0, -9.81, 0.0])
     problem = EquilibriumProblem(model, ["a", "b"],
                                  springs=[SpringJoint("a", 1.0, 0.3), SpringJoint("b", 1.0)])
+    # A bushing of 1e10 N/m: the gradient's round-off is above the default 1e-8 N m.
+    stiff = Bushing(beam.tip, Point("universe", [0.7, 0.1, 0.0]), 1e10)
+    with pytest.raises(NotConvergedError, match=r"the round-off of a problem this stiff \(its "
+                       r"Hessian reaches \S+ N m/rad\), which the tolerance 1e-08 asks to beat"):
+        solve_equilibrium(beam.problem(terms=[stiff]), pin.neutral(beam.model))
     saddle = solve_equilibrium(problem, pin.neutral(model), SolverOptions(escape_unstable=False))
     assert saddle.min_eigenvalue == pytest.approx(1.0 - 9.81) and not saddle.stable
     with pytest.raises(NotConvergedError, match="just as the solver stepped off an unstable"):
