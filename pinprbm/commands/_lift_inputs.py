@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InvalidInputError
-from ..lift.extensors import EXTENSOR_MOMENT_ARM, MAX_EXTENSOR_MOMENT_ARM
+from ..lift.extensors import EXTENSOR_MOMENT_ARM, checked_moment_arm
 from ..mocap.filtering import MIN_CUTOFF
 
 MIN_WEIGHT = 200.0  # [N] the feet plates carry at least this much of a standing person
@@ -89,12 +89,7 @@ def check_input_options(args) -> None:
             f"--cutoff {args.cutoff:g} Hz is below {MIN_CUTOFF:g} Hz: it would filter out the "
             "lift's own motion (its peaks shrink and move); 4 to 8 Hz suit a lift"
         )
-    arm = args.extensor_arm
-    if not (math.isfinite(arm) and 0 < arm <= MAX_EXTENSOR_MOMENT_ARM):
-        raise InvalidInputError(
-            f"--extensor-arm must be in (0, {MAX_EXTENSOR_MOMENT_ARM:g}] m, got {arm:g} (the arm "
-            "is in metres: 0.05 for 5 cm)"
-        )
+    checked_moment_arm("--extensor-arm", args.extensor_arm)
     if args.max_gap < 0:
         raise InvalidInputError(f"--max-gap must be 0 or more frames, got {args.max_gap}")
     if args.static_forces is not None and args.static is None:

@@ -27,12 +27,35 @@ the maximum permissible 6400 N, which few workers tolerate.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
+from ..errors import InvalidInputError
+
 EXTENSOR_MOMENT_ARM = 0.05  # [m] Chaffin's single equivalent extensor
+MIN_EXTENSOR_MOMENT_ARM = 0.02  # [m] well inside any trunk: less is a unit slip, refused
 MAX_EXTENSOR_MOMENT_ARM = 0.2  # [m] beyond any trunk: a value in cm is refused, not used
 NIOSH_ACTION_LIMIT = 3400.0  # [N]
 NIOSH_MAXIMUM_PERMISSIBLE = 6400.0  # [N]
+
+
+def checked_moment_arm(name: str, arm) -> float:
+    """`arm` [m] if it is an extensor moment arm a trunk can have, else InvalidInputError.
+
+    The single-equivalent arms in use are 5 to 6 cm; outside [MIN_EXTENSOR_MOMENT_ARM,
+    MAX_EXTENSOR_MOMENT_ARM] a value is in another unit (5 for 5 cm) or no trunk's.
+    """
+    try:
+        value = float(arm)
+    except (TypeError, ValueError):
+        value = math.nan
+    if not (math.isfinite(value) and MIN_EXTENSOR_MOMENT_ARM <= value <= MAX_EXTENSOR_MOMENT_ARM):
+        raise InvalidInputError(
+            f"{name} must be in [{MIN_EXTENSOR_MOMENT_ARM:g}, {MAX_EXTENSOR_MOMENT_ARM:g}] m, got "
+            f"{arm!r} (in metres: 0.05 for 5 cm; the single-equivalent arms in use are 5 to 6 cm)"
+        )
+    return value
 
 
 def extensor_force(extension_moment, arm: float = EXTENSOR_MOMENT_ARM) -> np.ndarray:

@@ -47,7 +47,7 @@ from ..mocap.trial import Trial
 from ..threads import single_blas_thread
 from .extensors import (
     EXTENSOR_MOMENT_ARM,
-    MAX_EXTENSOR_MOMENT_ARM,
+    checked_moment_arm,
     compression_with_extensors,
     extensor_force,
 )
@@ -116,12 +116,8 @@ class LiftOptions:
             raise InvalidInputError(
                 f"box mass must be a finite number >= 0 [kg] or None, got {self.box_mass}"
             )
-        arm = self.extensor_moment_arm
-        if not (np.isfinite(arm) and 0 < arm <= MAX_EXTENSOR_MOMENT_ARM):
-            raise InvalidInputError(
-                f"extensor moment arm must be in (0, {MAX_EXTENSOR_MOMENT_ARM:g}] m, got {arm:g}"
-                " (a value in cm?)"
-            )
+        self.extensor_moment_arm = checked_moment_arm("extensor moment arm",
+                                                      self.extensor_moment_arm)
 
     @property
     def feet_plates(self) -> tuple[FeetPlate, ...] | None:

@@ -53,6 +53,7 @@ from ..body.human import HumanModel
 from ..errors import InvalidInputError, NotFoundError
 from ..exo.assembly import ExoskeletonOptions
 from ..lift.exoskeleton import TrialExoskeleton
+from ..lift.extensors import MAX_EXTENSOR_MOMENT_ARM, MIN_EXTENSOR_MOMENT_ARM
 from ..lift.external_loads import trial_loads
 from ..lift.pipeline import LiftOptions, LiftResult, TrialKinematics, compute_kinematics, run_lift
 from ..mocap.filtering import MIN_CUTOFF
@@ -83,6 +84,7 @@ class Parameter:
         lift_option: Field of :class:`~pinprbm.lift.pipeline.LiftOptions` it sets, or None.
         to_si: Factor from the given unit to SI (interface rates: N m/deg -> N m/rad).
         minimum: Smallest value allowed; ``positive``: the minimum itself is excluded.
+        maximum: Largest value allowed.
         choices: Allowed values of a ``str`` parameter.
     """
 
@@ -96,6 +98,7 @@ class Parameter:
     to_si: float = 1.0
     minimum: float = 0.0
     positive: bool = True
+    maximum: float = math.inf
     choices: tuple[str, ...] = ()
 
     @property
@@ -113,10 +116,11 @@ class Parameter:
                 )
             return
         low_ok = value > self.minimum if self.positive else value >= self.minimum
-        if not (math.isfinite(value) and low_ok):
+        if not (math.isfinite(value) and low_ok and value <= self.maximum):
             bound = ">" if self.positive else ">="
+            within = f"and <= {self.maximum:g} " if math.isfinite(self.maximum) else ""
             raise InvalidInputError(
-                f"{self.name} must be {bound} {self.minimum:g} [{self.unit}], got {value:g}"
+                f"{self.name} must be {bound} {self.minimum:g} {within}[{self.unit}], got {value:g}"
             )
 
 
@@ -164,7 +168,8 @@ PARAMETERS: dict[str, Parameter] = {
                   lift_option="cutoff", minimum=MIN_CUTOFF, positive=False),
         Parameter("extensor_moment_arm", "m", float,
                   "back extensor's moment arm behind L5/S1 (also varies the baseline)",
-                  lift_option="extensor_moment_arm"),
+                  lift_option="extensor_moment_arm", minimum=MIN_EXTENSOR_MOMENT_ARM,
+                  positive=False, maximum=MAX_EXTENSOR_MOMENT_ARM),
     )
 }
 

@@ -57,11 +57,12 @@ def test_the_table_holds_both_columns(lift_result):
                                net + np.maximum(moment, 0) / 0.05)
 
 
-@pytest.mark.parametrize("arm", [0.0, -0.05, 5.0, float("nan")])
+@pytest.mark.parametrize("arm", [0.0, -0.05, 5.0, float("nan"), 1e-9, 0.019, 0.21, "0.05x"])
 def test_an_arm_not_in_metres_is_refused(arm):
-    """An arm of 0, negative, not finite, or in cm (5) is refused, naming the unit."""
-    with pytest.raises(InvalidInputError, match="extensor moment arm"):
+    """An arm of 0, negative, not finite, in cm (5), of no trunk (1e-9 m) or no number."""
+    with pytest.raises(InvalidInputError, match=r"extensor moment arm must be in \[0.02, 0.2\] m"):
         LiftOptions(extensor_moment_arm=arm)
+    assert LiftOptions(extensor_moment_arm=0.02).extensor_moment_arm == 0.02
 
 
 def test_niosh_words():

@@ -107,6 +107,8 @@ def test_plan_is_every_combination_and_the_baseline():
         ("lower_stiffness=1:2:x", "must be a whole number"),
         ("lower_pieces=5:40:4", "whole numbers"),
         ("lower_stiffness=-1", "must be > 0"),
+        ("extensor_moment_arm=0.05,5", r"must be >= 0.02 and <= 0.2 \[m\], got 5"),
+        ("extensor_moment_arm=0.001", r"must be >= 0.02 and <= 0.2 \[m\], got 0.001"),
         ("layout=middle", "one of mid, end"),
         ("lower_stiffness", "not NAME=VALUES"),
     ],
