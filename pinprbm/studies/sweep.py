@@ -54,7 +54,7 @@ from ..errors import InvalidInputError, NotFoundError
 from ..exo.assembly import ExoskeletonOptions
 from ..lift.exoskeleton import TrialExoskeleton
 from ..lift.extensors import MAX_EXTENSOR_MOMENT_ARM, MIN_EXTENSOR_MOMENT_ARM
-from ..lift.external_loads import trial_loads
+from ..lift.external_loads import TrialLoads, trial_loads
 from ..lift.pipeline import LiftOptions, LiftResult, TrialKinematics, compute_kinematics, run_lift
 from ..mocap.filtering import MIN_CUTOFF
 from ..mocap.subject import Subject
@@ -483,6 +483,28 @@ class SweepInputs:
         kinematics = compute_kinematics(trial, self.subject, options)
         self._kinematics[key] = (self.trial, self.subject, kinematics)
         return kinematics, False
+
+    def baseline(self, trial: Trial, options: LiftOptions, frames: tuple[int, int] | None
+                 ) -> tuple[TrialKinematics, TrialLoads, LiftResult]:
+        """The kinematics, the loads and the run without the exoskeleton of the inputs' trial.
+
+        `trial` is the inputs' trial or its `frames`. Kept per process as :meth:`kinematics`
+        are, for an uncertainty study's samples that keep the trial, the subject and the lift
+        options (a study of the device's inputs alone): their runs without the exoskeleton are
+        the same run.
+        """
+        kinematics, _ = self.kinematics(trial, options, frames)
+        key = ("baseline", frames, repr(options))
+        kept = self._kinematics.get(key)  # (kinematics, loads, run): on these very kinematics?
+        if kept is not None and kept[0] is kinematics:
+            return kept
+        loads = trial_loads(self.trial, options.feet_plates, options.box_plate, options.box_mass,
+                            options.cutoff)
+        if frames is not None:
+            loads = loads.slice(*frames)
+        without = run_lift(trial, self.subject, options, kinematics=kinematics, loads=loads)
+        self._kinematics[key] = (kinematics, loads, without)
+        return kinematics, loads, without
 
 
 def check_frames(trial: Trial, frames: tuple[int, int] | None) -> None:

@@ -436,16 +436,16 @@ def _run_point(inputs: SweepInputs, point: SamplePoint, values: dict[str, float]
     )
     rng = np.random.default_rng([point.seed, point.index + 1])  # its own stream per sample
     noisy = with_marker_noise(inputs.trial, 1e-3 * values.get("marker_noise", 0.0), rng)
-    loads = trial_loads(noisy, options.feet_plates, options.box_plate, options.box_mass,
-                        options.cutoff)
-    trial = noisy
-    if point.frames is not None:
-        loads, trial = loads.slice(*point.frames), noisy.slice(*point.frames)
+    trial = noisy if point.frames is None else noisy.slice(*point.frames)
     if noisy is inputs.trial and subject is inputs.subject:  # the markers and segments as given
-        kinematics, _ = inputs.kinematics(trial, options, point.frames)
+        kinematics, loads, without = inputs.baseline(trial, options, point.frames)
     else:
+        loads = trial_loads(noisy, options.feet_plates, options.box_plate, options.box_mass,
+                            options.cutoff)
+        if point.frames is not None:
+            loads = loads.slice(*point.frames)
         kinematics = compute_kinematics(trial, subject, options)
-    without = run_lift(trial, subject, options, kinematics=kinematics, loads=loads)
+        without = run_lift(trial, subject, options, kinematics=kinematics, loads=loads)
     urdf, fitting = inputs.device
     if "foot_attachment_height" in values:
         fitting = fitting_path(urdf, fitting)

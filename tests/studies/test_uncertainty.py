@@ -194,7 +194,10 @@ def test_each_study_input_reaches_its_run(inputs):
 
 def test_samples_that_keep_the_markers_share_one_inverse_kinematics(stoop_trial, subject,
                                                                      monkeypatch):
-    """A study of the device's inputs computes the kinematics once; noisy markers each time."""
+    """A study of the device's inputs computes the kinematics and the run without it once.
+
+    Noisy markers compute them each time.
+    """
     import pinprbm.studies.sweep as sweep
     import pinprbm.studies.uncertainty as uncertainty
 
@@ -205,13 +208,21 @@ def test_samples_that_keep_the_markers_share_one_inverse_kinematics(stoop_trial,
         calls.append(args[0])
         return real(*args)
 
+    baselines = []
+    real_lift = sweep.run_lift
+
+    def counted_lift(*args, **kwargs):
+        baselines.append(args[0])
+        return real_lift(*args, **kwargs)
+
     monkeypatch.setattr(sweep, "compute_kinematics", counted)
     monkeypatch.setattr(uncertainty, "compute_kinematics", counted)
+    monkeypatch.setattr(sweep, "run_lift", counted_lift)  # the shared runs without the exo
     options, _ = resolve_options(stoop_trial, LiftOptions())
     shared = SweepInputs(stoop_trial, subject, options)
     ranges = [Range("lower_stiffness", 1.44, 1.76), Range("upper_stiffness", 1.44, 1.76)]
     device = run_uncertainty(shared, ranges, 3, seed=2, frames=FRAMES)
-    assert len(calls) == 1  # the nominal run and 3 samples
+    assert len(calls) == 1 and len(baselines) == 1  # the nominal run and 3 samples
     calls.clear()
     run_uncertainty(shared, [Range("marker_noise", 1.0, 2.0)], 3, seed=2, frames=FRAMES)
     assert len(calls) == 3 and all(t.markers is not stoop_trial.markers for t in calls)
