@@ -119,9 +119,12 @@ def l5s1_plot(without_exo: LiftResult, with_exo: LiftResult | None = None,
 class StreamingExoskeleton:
     """The exoskeleton hook of a run that shows the equilibria as they are solved.
 
-    A frame is shown only if the last one shown is at least 1 / `max_rate_hz` old: sending
-    one takes some 40 ms of round trips to the server (a pose per joint, a colour per beam
-    part), as long as tens of frames' equilibria, and the whole trial is played afterwards.
+    A frame is shown only once 1 / `max_rate_hz`, and twice the time the last one took to
+    show, have passed since it was shown: sending one takes some 40 ms of round trips to the
+    server with the bundled device (a pose per joint, a colour per beam part), as long as tens
+    of frames' equilibria, and 0.3 s with 200-piece springs, so showing takes at most a third
+    of the run (it took two thirds of a 200-piece run at 10 Hz), and the whole trial is played
+    afterwards.
     A viewer that fails while streaming is reported once by `on_error` and then left alone:
     the run goes on.
 
@@ -141,17 +144,18 @@ class StreamingExoskeleton:
         self.on_error = on_error
         self.interval = 1.0 / max_rate_hz
         self.now = now
-        self._shown_at = -np.inf
+        self._due_at = -np.inf
 
     def solve_frame(self, q_human: np.ndarray, frame_index: int):
         """Solve the frame (see :class:`~pinprbm.lift.exoskeleton.TrialExoskeleton`), show it."""
         frame = self.exoskeleton.solve_frame(q_human, frame_index)
         result = self.exoskeleton.results[-1]
-        due = self.now() - self._shown_at >= self.interval
-        if self.viewer is not None and result is not None and due:
+        start = self.now()
+        if self.viewer is not None and result is not None and start >= self._due_at:
             try:
                 self.viewer.show(frame_from_equilibrium(self.exoskeleton.assembly, result))
-                self._shown_at = self.now()
+                end = self.now()
+                self._due_at = end + max(self.interval, 2.0 * (end - start))
             except ViewerError as error:
                 self.viewer = None
                 self.on_error(error)

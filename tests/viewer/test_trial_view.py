@@ -1,5 +1,6 @@
 """The lifting trial in the viewer: stoop1 recorded, streaming, and a viewer that is not there."""
 
+import math
 import socket
 
 import numpy as np
@@ -78,3 +79,35 @@ def test_streaming_shows_at_most_ten_frames_a_second(exo_lift):
     assert errors == [] and len(shown) == 5
     for frame, k in zip(shown, range(0, 50, 10), strict=True):
         np.testing.assert_array_equal(frame.q, exoskeleton.results[k].q)
+
+
+def test_streaming_a_slow_viewer_takes_at_most_a_third_of_the_run(exo_lift):
+    """A show of 0.3 s (200-piece springs) is followed by 0.6 s of solving before the next."""
+    exoskeleton, _ = exo_lift
+    clock = [0.0]
+
+    class Solved:
+        assembly = exoskeleton.assembly
+
+        def __init__(self):
+            self.results = []
+
+        def solve_frame(self, q_human, frame_index):
+            clock[0] += 0.011  # a frame's equilibrium
+            self.results.append(exoskeleton.results[frame_index])
+            return frame_index
+
+    shown = []
+
+    class Viewer:
+        @staticmethod
+        def show(frame):
+            clock[0] += 0.3
+            shown.append(frame)
+
+    streaming = StreamingExoskeleton(Solved(), Viewer(), [].append, now=lambda: clock[0])
+    for k in range(181):
+        streaming.solve_frame(None, k)
+    showing = 0.3 * len(shown)
+    assert len(shown) >= 3 and showing <= clock[0] / 3.0 + 0.3
+    assert len(shown) == 1 + (181 - 1) // math.ceil(0.6 / 0.011)  # one every 55 frames
