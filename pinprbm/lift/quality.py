@@ -40,6 +40,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from ..beams.shape_checks import COARSE_JOINT_DEG
 from ..mocap.subject import Subject
 
 MARKER_MAX_LIMIT = 40.0  # [mm]
@@ -163,8 +164,6 @@ def exoskeleton_check(result) -> Check:
 
 def exoskeleton_joint_check(result) -> Check:
     """The largest PRBM joint angle of the exoskeleton over the frames, against 45 deg."""
-    from ..beams.shape_checks import COARSE_JOINT_DEG
-
     angles = result.extra_columns["exo_largest_joint_angle_deg"]
     largest = float(np.nanmax(angles)) if np.any(np.isfinite(angles)) else math.nan
     where = f"frame {int(np.nanargmax(angles))}; " if math.isfinite(largest) else ""

@@ -447,9 +447,10 @@ class SweepInputs:
     The trial's kinematics (inverse kinematics and filtering, a third of a run) depend only on
     the cut-off, the IK options and the marker weights, which most designs share: each process
     computes them once per such combination (:meth:`kinematics`) and keeps them for its later
-    runs. They are not sent to the workers with the inputs. A trial or subject put in their
-    place, or markers changed in place, are computed anew; a subject changed in place is not
-    noticed: build new inputs for it.
+    runs, and likewise the run without the exoskeleton on them for a set of lift options
+    (:meth:`baseline`). They are not sent to the workers with the inputs. A trial or subject put
+    in their place, or markers changed in place, are computed anew; a subject changed in place is
+    not noticed: build new inputs for it.
     """
 
     trial: Trial
@@ -465,7 +466,7 @@ class SweepInputs:
             self.subject = replace(self.subject, human=human)
 
     def __getstate__(self) -> dict:
-        return {**self.__dict__, "_kinematics": {}}  # each process computes its own
+        return {**self.__dict__, "_kinematics": {}}  # each process computes its own (and runs)
 
     def kinematics(self, trial: Trial, options: LiftOptions,
                    frames: tuple[int, int] | None) -> tuple[TrialKinematics, bool]:
@@ -498,13 +499,20 @@ class SweepInputs:
         kept = self._kinematics.get(key)  # (kinematics, loads, run): on these very kinematics?
         if kept is not None and kept[0] is kinematics:
             return kept
-        loads = trial_loads(self.trial, options.feet_plates, options.box_plate, options.box_mass,
-                            options.cutoff)
-        if frames is not None:
-            loads = loads.slice(*frames)
+        loads = frame_loads(self.trial, options, frames)
         without = run_lift(trial, self.subject, options, kinematics=kinematics, loads=loads)
         self._kinematics[key] = (kinematics, loads, without)
         return kinematics, loads, without
+
+
+def frame_loads(trial: Trial, options: LiftOptions, frames: tuple[int, int] | None) -> TrialLoads:
+    """The external loads of the whole `trial` under `options`, cut to `frames` (None: all).
+
+    From the whole trial, then cut: a box plate's reading needs the trial's quiet start.
+    """
+    loads = trial_loads(trial, options.feet_plates, options.box_plate, options.box_mass,
+                        options.cutoff)
+    return loads if frames is None else loads.slice(*frames)
 
 
 def check_frames(trial: Trial, frames: tuple[int, int] | None) -> None:
@@ -541,9 +549,7 @@ def run_design(
     loads = None
     if frames is not None:
         check_frames(trial, frames)
-        # The loads of the whole trial: a box plate's reading needs its quiet start.
-        loads = trial_loads(trial, options.feet_plates, options.box_plate, options.box_mass,
-                            options.cutoff).slice(*frames)
+        loads = frame_loads(trial, options, frames)
         trial = trial.slice(*frames)
     start = time.perf_counter()
     exo = None

@@ -54,7 +54,6 @@ from ..exo.assembly import DEVICE_OPTIONS, bundled_device, fitting_path
 from ..exo.generate import Discretisation
 from ..exo.urdf import read_device
 from ..lift.exoskeleton import TrialExoskeleton
-from ..lift.external_loads import trial_loads
 from ..lift.pipeline import compute_kinematics, run_lift
 from .executors import run_tasks
 from .perturbations import (
@@ -64,7 +63,15 @@ from .perturbations import (
     with_segments,
 )
 from .sampling import Range, Samples, correlation_noise, draw, rank_correlation
-from .sweep import PARAMETERS, Design, Parameter, SweepInputs, check_frames, check_run_count
+from .sweep import (
+    PARAMETERS,
+    Design,
+    Parameter,
+    SweepInputs,
+    check_frames,
+    check_run_count,
+    frame_loads,
+)
 
 PERCENTILES = (5, 50, 95)
 #: The two runs of every sample: without and with the exoskeleton (the names' prefixes).
@@ -405,8 +412,10 @@ def run_sample(inputs: SweepInputs, point: SamplePoint) -> SampleOutcome:
     computed once and shared by the two runs (and by every sample of this process that
     changes neither the markers, the segments nor the cut-off: a study of the device's inputs
     alone computes them once, see :meth:`SweepInputs.kinematics
-    <pinprbm.studies.sweep.SweepInputs.kinematics>`); the external loads come from the whole trial
-    (a box plate's reading needs its quiet start) and are then cut to the frames.
+    <pinprbm.studies.sweep.SweepInputs.kinematics>`, and with the lift options as given its run
+    without the exoskeleton too, :meth:`~pinprbm.studies.sweep.SweepInputs.baseline`); the
+    external loads come from the whole trial (a box plate's reading needs its quiet start) and
+    are then cut to the frames.
 
     Returns:
         The outcome; a sample whose run raises one of :data:`FAILURES` or leaves a frame of
@@ -440,10 +449,7 @@ def _run_point(inputs: SweepInputs, point: SamplePoint, values: dict[str, float]
     if noisy is inputs.trial and subject is inputs.subject:  # the markers and segments as given
         kinematics, loads, without = inputs.baseline(trial, options, point.frames)
     else:
-        loads = trial_loads(noisy, options.feet_plates, options.box_plate, options.box_mass,
-                            options.cutoff)
-        if point.frames is not None:
-            loads = loads.slice(*point.frames)
+        loads = frame_loads(noisy, options, point.frames)
         kinematics = compute_kinematics(trial, subject, options)
         without = run_lift(trial, subject, options, kinematics=kinematics, loads=loads)
     urdf, fitting = inputs.device
