@@ -98,7 +98,7 @@
     <limit lower="-1" upper="1" effort="1000" velocity="10"/>
   </joint>
   <gazebo reference="exo_left_lower_sideways">  <!-- study: 2 N m/deg -->
-    <springStiffness>114.591559</springStiffness>
+    <springStiffness>5.729577951</springStiffness>
     <springReference>0</springReference>
   </gazebo>
   <link name="exo_left_lower_sideways_link">
@@ -133,7 +133,7 @@
     <limit lower="-1" upper="1" effort="1000" velocity="10"/>
   </joint>
   <gazebo reference="exo_right_lower_sideways">  <!-- study: 2 N m/deg -->
-    <springStiffness>114.591559</springStiffness>
+    <springStiffness>5.729577951</springStiffness>
     <springReference>0</springReference>
   </gazebo>
   <link name="exo_right_lower_sideways_link">

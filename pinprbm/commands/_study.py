@@ -26,8 +26,10 @@ def add_study_arguments(parser) -> None:
 
 
 #: Said by every study's summary: its runs are the raw inverse dynamics.
-RAW_DYNAMICS = ("  inverse dynamics: raw (a study does not run the residual reduction of pinprbm "
-                "lift: its L5/S1 figures compare with pinprbm lift --no-residual-reduction)")
+RAW_DYNAMICS = ("  inverse dynamics: raw, the device as its fitting has it (a study does not run "
+                "the residual reduction of pinprbm lift, nor fit the device to the subject: its "
+                "L5/S1 figures compare with pinprbm lift --no-residual-reduction --device-fit "
+                "none)")
 
 
 def frame_span(text: str | None) -> tuple[int, int] | None:

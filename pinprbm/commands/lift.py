@@ -28,6 +28,12 @@ def add_arguments(parser) -> None:
     add_input_arguments(parser)
     add_device_arguments(parser)
     parser.add_argument("--no-exo", action="store_true", help="without the exoskeleton")
+    parser.add_argument(
+        "--device-fit", choices=("auto", "trial", "none"), default="auto",
+        help="how the device is fitted to the subject: trial, its foot mounts where its strips "
+        "hang on the trial's first frame (the subject standing with it on); none, the fitting's "
+        "points as they are; auto (default): trial for the bundled device, none for a device "
+        "or fitting of one's own (docs/device.md)")
     parser.add_argument("--no-residual-reduction", action="store_true",
                         help="the raw inverse dynamics: no fit of the body's inertias and the "
                         "pelvis's path to the forces (docs/residual_reduction.md)")
@@ -84,6 +90,9 @@ def check_outputs(args) -> None:
     )
     if args.opensim_loads is not None and args.no_exo:
         raise InvalidInputError("--opensim-loads writes the exoskeleton's loads; drop --no-exo")
+    if args.device_fit != "auto" and args.no_exo:
+        raise InvalidInputError(f"--device-fit {args.device_fit} fits the exoskeleton to the "
+                                "subject; drop --no-exo")
     if args.plates_with_device and args.no_exo:
         raise InvalidInputError(
             "--plates-with-device says the plates hold the device's weight, but --no-exo leaves "
@@ -219,7 +228,8 @@ def make_exoskeleton(args, subject):
     """Return the exoskeleton of the run on the subject (the one place where it is created)."""
     from ..lift.exoskeleton import TrialExoskeleton
 
-    return TrialExoskeleton(subject.human, exoskeleton=args.exoskeleton, fitting=args.fitting)
+    return TrialExoskeleton(subject.human, exoskeleton=args.exoskeleton, fitting=args.fitting,
+                            device_fit=args.device_fit)
 
 
 def run(args) -> int:
@@ -251,9 +261,10 @@ def run(args) -> int:
     frames = _frames(inputs, result, exo) if shown else None
     plot = _l5s1_plot(inputs, baseline, result, exo) if shown else None
     # The outputs and the summary come first: they are whole whatever the viewer does next.
-    written = _write_outputs(args, inputs, baseline, result, checks, scene, frames, plot)
+    fit = None if exo is None else exo.standing_fit
+    written = _write_outputs(args, inputs, baseline, result, checks, scene, frames, plot, fit)
     _print_summary(args, inputs, kinematics, baseline, result, checks, written,
-                   time.perf_counter() - start)
+                   time.perf_counter() - start, fit)
     sys.stdout.flush()  # before the viewer holds the process: a pipe sees the summary now
     status = 0
     if args.strict and any(check.failed for check in checks):
@@ -271,7 +282,8 @@ def _reduction_lines(args, baseline, result) -> list[str]:
     return baseline.reduction.lines(baseline, None if args.no_exo else result)
 
 
-def _write_outputs(args, inputs, baseline, result, checks, scene, frames, plot) -> list[Path]:
+def _write_outputs(args, inputs, baseline, result, checks, scene, frames, plot,
+                   fit) -> list[Path]:
     """Prepare every output of the run, then replace them together (see pinprbm.atomic)."""
     from ..lift import quality
     from ..lift.device_report import device_report
@@ -300,7 +312,7 @@ def _write_outputs(args, inputs, baseline, result, checks, scene, frames, plot) 
                 inputs.box_source, inputs.options.plates.as_dict(), checks,
                 quality.spine_report(baseline, None if args.no_exo else result),
                 device_report(baseline, None if args.no_exo else result,
-                              inputs.subject.human.model),
+                              inputs.subject.human.model, fit),
                 None if baseline.reduction is None else baseline.reduction.report(
                     baseline, None if args.no_exo else result)))
         return outputs.commit()
@@ -324,7 +336,8 @@ def _box_text(inputs, result) -> str:
     return text + "; its acceleration from the " + motion
 
 
-def _print_summary(args, inputs, kinematics, baseline, result, checks, written, wall) -> None:
+def _print_summary(args, inputs, kinematics, baseline, result, checks, written, wall,
+                   device_fit) -> None:
     from ..lift.device_report import summary_lines
 
     trial, subject = inputs.trial, inputs.subject
@@ -348,6 +361,7 @@ def _print_summary(args, inputs, kinematics, baseline, result, checks, written, 
         print("  peak L5/S1 extension moment " + _peak_text(result)
               + f" with the exoskeleton ({100 * change:+.1f} %)")
         print("  exoskeleton: " + _exo_summary(result))
+        print("  exoskeleton fitted to the subject: " + _fit_text(device_fit))
     print("  peak L5/S1 compression with the back extensors " + _compression_text(baseline)
           + " without the exoskeleton")
     if not args.no_exo:
@@ -502,6 +516,16 @@ def _assumptions(spine) -> str:
             f"{options.max_stress / 1e4:.0f} N/cm^2, specific tension "
             f"{options.specific_tension / 1e4:.0f} N/cm^2; disc frame L5's (the trunk frame "
             "turned back by the flexion above L5/S1); docs/spine.md")
+
+
+def _fit_text(fit) -> str:
+    """How the device was fitted to the subject (the summary's line)."""
+    if fit is None:
+        return ("its fitting's points as they are (--device-fit none, or a device or fitting of "
+                "one's own: --device-fit trial fits it)")
+    return ("its foot mounts moved to where its strips hang on the trial's first frame (the "
+            f"subject standing with it on), by {fit.describe()} (--device-fit none: the "
+            "fitting's points)")
 
 
 def _exo_summary(result) -> str:

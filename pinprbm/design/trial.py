@@ -285,7 +285,7 @@ class TrialDesign:
                 (self._names[i] for i in self.space.geometric), geometry, strict=True)))
         device = TrialExoskeleton(self.subject.human, options,
                                   solver_options if geometry is None else self.solver.options,
-                                  self._exoskeleton, self._fitting)
+                                  self._exoskeleton, self._fitting, device_fit="none")
         space = space_of(device.assembly, self._names, device.solver.problem,
                          bundled=self._exoskeleton is None)
         build = _Build(device, space)

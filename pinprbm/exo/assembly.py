@@ -196,8 +196,8 @@ class Assembly:
         options: Design changes of the bundled device and how it is worn.
         exoskeleton: A device of one's own: its URDF, with its spring rates (default: the
             bundled device).
-        fitting: Its fitting (default: ``exoskeleton_fitting.json`` beside the URDF, else the
-            bundled device's fitting).
+        fitting: Its fitting, a file or a read :class:`~pinprbm.exo.fitting.Fitting` (default:
+            ``exoskeleton_fitting.json`` beside the URDF, else the bundled device's fitting).
 
     Raises:
         InvalidInputError: A device file that does not parse or lacks a spring rate, a beam
@@ -212,7 +212,7 @@ class Assembly:
         human: HumanModel,
         options: ExoskeletonOptions | None = None,
         exoskeleton: str | Path | None = None,
-        fitting: str | Path | None = None,
+        fitting: str | Path | Fitting | None = None,
     ):
         self.options = options or ExoskeletonOptions()
         self.human = human
@@ -228,7 +228,8 @@ class Assembly:
                 )
             device = read_device(exoskeleton)
         self.device = device
-        self.fitting: Fitting = read_fitting(fitting_path(exoskeleton, fitting))
+        self.fitting: Fitting = (fitting if isinstance(fitting, Fitting)
+                                 else read_fitting(fitting_path(exoskeleton, fitting)))
         self._append(device)
         self.human_nq = human.model.nq
         self.human_nv = human.model.nv

@@ -79,7 +79,11 @@ PARAMS = {
     # as 1/N^2 against the exact elastica; the study's AnyBody model has the segment-start one
     "layout": "mid",
     "prbm_limit": 2.0 * math.pi,  # assumption: PRBM joints unbounded in practice (+-2 pi)
-    "lower_sideways_stiffness_nm_per_deg": 2.0,  # study: frontal joint at each spring root
+    # study: a frontal joint at each spring root; its rate is a change: nearly free (0.1 N m/deg)
+    # instead of the study's model's 2 N m/deg, with which a wearer whose stance differs from
+    # the one the device was fitted in (a trial's end: a foot rolled 5 deg moves the bar's top
+    # 34 mm) is pushed with 6 to 19 N m in the frontal plane (robots/README.md).
+    "lower_sideways_stiffness_nm_per_deg": 0.1,
     # assumption: roots at the lower rear edge of the back attachment, at the hip joints'
     # lateral position (z +-0.082, human.urdf), so that in standing the beam lies in the
     # sagittal plane through the heel (the foot frame's z = 0 is under the hip).

@@ -15,17 +15,21 @@ from .joint_table import joint_table
 from .load_path import load_path
 
 
-def device_report(without, with_device, model: pin.Model) -> dict:
-    """The report's entries on the device: ``joints``, ``load_path``, ``interface_forces``.
+def device_report(without, with_device, model: pin.Model, fit=None) -> dict:
+    """The report's entries on the device: its joints, load path, interface forces and fit.
 
     ``joints``: the joint table's rows; ``load_path`` (with the names of its ``held`` and
     ``root`` interfaces) and ``interface_forces``: their peaks, None without a device or for
-    one without those roles.
+    one without those roles; ``device_fit``: its held tips' points and shifts when it was
+    fitted to the subject.
 
     Args:
         without: The run without the device.
         with_device: The run with it, or None.
         model: The human's model of the runs.
+        fit: The device's fit to the subject (:class:`~pinprbm.exo.standing_fit.StandingFit`:
+            ``device_fit`` gives its held tips' points and shifts), or None: its fitting as
+            given (``device_fit`` None).
     """
     path, forces = _device_parts(with_device, model)
     summary = None
@@ -33,7 +37,8 @@ def device_report(without, with_device, model: pin.Model) -> dict:
         summary = {"held": list(path.held_names), "root": path.root_name, **path.summary()}
     return {"joints": [row.as_dict() for row in joint_table(without, with_device)],
             "load_path": summary,
-            "interface_forces": None if forces is None else forces.peaks()}
+            "interface_forces": None if forces is None else forces.peaks(),
+            "device_fit": None if fit is None else fit.as_dict()}
 
 
 def _device_parts(with_device, model):

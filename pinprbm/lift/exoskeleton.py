@@ -10,6 +10,11 @@ solver's status, and the largest PRBM joint angle (past
 :data:`~pinprbm.beams.shape_checks.COARSE_JOINT_DEG` the pieces follow the bend coarsely: the
 lift's quality checks say so).
 
+Fitted to the wearer (``device_fit``, :mod:`pinprbm.exo.standing_fit`): with ``"trial"`` the
+device is put on the subject standing on the trial's first frame, its foot mounts where its
+strips hang there, before that frame is solved; ``"auto"`` (the default) does so for the
+bundled device and takes a device or fitting of one's own as it is given (``"none"``).
+
 The foot attachments' hardware sits on the human's feet; its weight is passed to the dynamics
 as a load on the foot. Each frame also gives the device's mass and centre of mass (hardware
 included), whose weight the plates under its wearer carry (:mod:`pinprbm.lift.pipeline`).
@@ -25,10 +30,12 @@ from pathlib import Path
 import numpy as np
 
 from ..body.human import HumanModel
-from ..errors import NotConvergedError
+from ..errors import InvalidInputError, NotConvergedError
 from ..exo.assembly import Assembly, ExoskeletonOptions
 from ..exo.equilibrium import EXTRAPOLATION, ExoEquilibrium, ExoskeletonSolver
+from ..exo.fitting import Fitting
 from ..exo.standing import carried_mass
+from ..exo.standing_fit import DEVICE_FITS, StandingFit, fit_to_standing
 from ..statics.equilibrium import SolverOptions
 from .device import CARRIED, DeviceFrame
 from .inverse_dynamics import ExternalWrench
@@ -49,9 +56,14 @@ class TrialExoskeleton:
         solver_options: Equilibrium solver settings (default :data:`TRIAL_TOLERANCES`).
         exoskeleton: A device of one's own, its URDF (default: the bundled device).
         fitting: Its fitting (see :class:`~pinprbm.exo.assembly.Assembly`).
+        device_fit: How it is fitted to the wearer, one of
+            :data:`~pinprbm.exo.standing_fit.DEVICE_FITS` (see the module doc).
 
     Attributes:
-        assembly: The human with the exoskeleton.
+        assembly: The human with the exoskeleton (fitted to the trial's first frame, with
+            ``device_fit`` ``"trial"``, once that frame is solved).
+        standing_fit: The fit to the wearer of the trial being run
+            (:class:`~pinprbm.exo.standing_fit.StandingFit`), or None: the fitting as given.
         results: Equilibrium of each frame of the trial being run so far (None where it
             failed): the warm starts of the next frames; a trial's frame 0 starts them anew.
     """
@@ -62,10 +74,20 @@ class TrialExoskeleton:
         options: ExoskeletonOptions | None = None,
         solver_options: SolverOptions | None = None,
         exoskeleton: str | Path | None = None,
-        fitting: str | Path | None = None,
+        fitting: str | Path | Fitting | None = None,
+        device_fit: str = "auto",
     ):
+        if device_fit not in DEVICE_FITS:
+            raise InvalidInputError(f"device_fit must be one of {', '.join(DEVICE_FITS)}, not "
+                                    f"{device_fit!r}")
+        if device_fit == "auto":
+            device_fit = "trial" if exoskeleton is None and fitting is None else "none"
+        self.device_fit = device_fit
+        self._device = (human, options, exoskeleton, fitting)
+        self._solver_options = solver_options or TRIAL_TOLERANCES
         self.assembly = Assembly(human, options, exoskeleton, fitting)
-        self.solver = ExoskeletonSolver(self.assembly, solver_options or TRIAL_TOLERANCES)
+        self.solver = ExoskeletonSolver(self.assembly, self._solver_options)
+        self.standing_fit: StandingFit | None = None
         self.results: list[ExoEquilibrium | None] = []
         self._hardware = [(_part_name(h.human_frame, i, self.assembly.fitting.hardware),
                            h.human_frame, h.mass, np.array(h.com))
@@ -80,6 +102,8 @@ class TrialExoskeleton:
         """Solve the exoskeleton on `q_human`; return what it does to the human."""
         if frame_index == 0:  # a trial's first frame: no earlier frames to start from
             self.results = []
+            if self.device_fit == "trial":
+                self.fit_to(q_human)
         history = []  # the last solved frames in a row, oldest first
         for earlier in reversed(self.results[-len(EXTRAPOLATION):]):
             if earlier is None:
@@ -98,6 +122,20 @@ class TrialExoskeleton:
                 continue
         self.results.append(result)
         return self._frame_result(q_human, result)
+
+    def fit_to(self, q_standing: np.ndarray) -> StandingFit:
+        """Put the device on the wearer standing at `q_standing`: its mounts where it hangs.
+
+        Raises:
+            InvalidInputError: The device has no held tips, or does not hang at rest there
+                (:func:`~pinprbm.exo.standing_fit.fit_to_standing`).
+        """
+        human, options, exoskeleton, fitting = self._device
+        fit = fit_to_standing(human, q_standing, options, exoskeleton, fitting)
+        self.assembly = Assembly(human, options, exoskeleton, fit.fitting)
+        self.solver = ExoskeletonSolver(self.assembly, self._solver_options)
+        self.standing_fit = fit
+        return fit
 
     def _frame_result(self, q_human, result: ExoEquilibrium | None) -> DeviceFrame:
         assembly = self.assembly

@@ -218,22 +218,34 @@ def standing_checks(result, model: pin.Model) -> list[Check]:
                     f"frames; {where}its weight included)")]
     if all(name in device.segments for name in device.interfaces):
         moments = [_standing_moment(device, model, result.q[k], k) for k in frames]
-        finite = [m for m in moments if np.isfinite(m)]
-        checks.append(Check("exo_standing_moment", max(finite) if finite else math.nan,
+        sizes = [float(np.linalg.norm(m)) for m in moments]
+        finite = [i for i, size in enumerate(sizes) if np.isfinite(size)]
+        where = ""
+        if finite:
+            worst = max(finite, key=lambda i: sizes[i])
+            planes = zip(("frontal", "sagittal", "transverse"), moments[worst], strict=True)
+            parts = ", ".join(f"{plane} {abs(value):.1f}" for plane, value in planes)
+            where = f"; frame {frames[worst]}: {parts} N m"
+        checks.append(Check("exo_standing_moment", sizes[worst] if finite else math.nan,
                             MOMENT_LIMIT, "N m", "moment of the exoskeleton about L5/S1 on "
-                            "the subject standing, beyond its weight (first and last frames)"))
+                            "the subject standing, beyond its weight (first and last frames"
+                            f"{where})"))
     return checks
 
 
-def _standing_moment(device, model: pin.Model, q: np.ndarray, k: int) -> float:
-    """Size of frame k's moment about L5/S1 of the device's loads, beyond its weight [N m]."""
+def _standing_moment(device, model: pin.Model, q: np.ndarray, k: int) -> np.ndarray:
+    """Frame k's moment about L5/S1 of the device's loads beyond its weight, world axes [N m].
+
+    World X is forward, Y left, Z up: its components are the frontal, sagittal and
+    transverse planes' moments.
+    """
     data = model.createData()
     pin.forwardKinematics(model, data, q)
     centre = data.oMi[model.getJointId(LUMBAR_JOINT)].translation
     loads = [(device.segments[name], device.wrenches[k, j], device.points[k, j])
              for j, name in enumerate(device.interfaces)]
     mass, com = device.carried(k)
-    return float(np.linalg.norm(l5s1_moment(model, centre, loads, mass, com)))
+    return l5s1_moment(model, centre, loads, mass, com)
 
 
 def joint_rise_check(without, with_device) -> Check:

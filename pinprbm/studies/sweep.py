@@ -299,7 +299,8 @@ def _run_row(inputs: SweepInputs, design: Design, frames: tuple[int, int] | None
     if design.worn:
         options_of_design = design.exoskeleton_options(inputs.exoskeleton_options)
         exo = TrialExoskeleton(inputs.subject.human, options_of_design,
-                               exoskeleton=inputs.device[0], fitting=inputs.device[1])
+                               exoskeleton=inputs.device[0], fitting=inputs.device[1],
+                               device_fit="none")
     kinematics, shared = inputs.kinematics(trial, options, frames)
     result = run_lift(trial, inputs.subject, options, exo, loads=loads, kinematics=kinematics)
     status = RunStatus()

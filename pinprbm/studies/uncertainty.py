@@ -164,7 +164,7 @@ def _run_point(inputs: SweepInputs, point: SamplePoint,
     with foot_fitting(fitting, values.get("foot_attachment_height")) as fitting:
         exo = TrialExoskeleton(subject.human,
                                design.exoskeleton_options(inputs.exoskeleton_options),
-                               exoskeleton=urdf, fitting=fitting)
+                               exoskeleton=urdf, fitting=fitting, device_fit="none")
     with_exo = run_lift(trial, subject, options, exo, kinematics=kinematics, loads=loads)
     return without, with_exo
 

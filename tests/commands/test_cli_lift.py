@@ -154,7 +154,9 @@ def test_duplicated_force_row_exits_2_and_writes_nothing(tmp_path, capsys, bundl
      (["--subject-mass", "5"], "--subject-mass 5 kg is not a person's"),
      (["--max-gap", "-3"], "--max-gap must be 0 or more"),
      (["--plates-with-device"], "--plates-with-device says the plates hold the device's weight, "
-      "but --no-exo leaves the device out")],
+      "but --no-exo leaves the device out"),
+     (["--device-fit", "trial"], "--device-fit trial fits the exoskeleton to the subject; drop "
+      "--no-exo")],
 )
 def test_bad_options_are_refused_before_the_run(tmp_path, capsys, monkeypatch, extra, words):
     """Bad option values (negative numbers in any notation too) exit 2 with one line, no output."""

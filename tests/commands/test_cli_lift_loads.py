@@ -142,3 +142,35 @@ def test_opensim_loads_into_a_file_or_over_a_directory_or_an_input(tmp_path, cap
     assert main(["lift", "--c3d", str(c3d), "--opensim-loads", str(c3d.parent)]) == 2
     err = capsys.readouterr().err
     assert "input file of --c3d" in err and "give another --opensim-loads directory" in err
+
+
+def test_the_device_fit_is_said_and_reported_with_the_mounts_points(run):
+    """The bundled device is fitted on the trial's first frame, said and reported.
+
+    The summary says by how much each foot mount moved, the report gives the points in the
+    feet's frames, nothing acts at the feet on that frame, and the standing moment's check
+    names its planes.
+    """
+    summary, report = run["summary"], run["report"]
+    fit = report["device_fit"]
+    assert set(fit) == {"left_foot", "right_foot"}
+    for name, entry in fit.items():
+        assert entry["human_frame"] == name
+        assert f"{name} {entry['shift_mm']:.0f} mm" in summary
+        assert np.linalg.norm(entry["shift_m"]) * 1e3 == pytest.approx(entry["shift_mm"])
+    assert "foot mounts moved to where its strips hang on the trial's first frame" in summary
+    assert re.search(r"L5/S1 on the subject standing.*; frame \d+: frontal [\d.]+, sagittal "
+                     r"[\d.]+, transverse [\d.]+ N m\)", summary)
+    for foot in ("left_foot", "right_foot"):  # nothing at the feet in the fitting's posture
+        first = [run["csv"][f"exo_{foot}_f{axis}"][0] for axis in "xyz"]
+        assert np.linalg.norm(first) < 0.05  # [N]: the solver's tolerance
+
+
+def test_device_fit_none_keeps_the_fittings_points(tmp_path):
+    """--device-fit none: the summary says so and the report has no fit."""
+    argv = ["lift", "--no-residual-reduction", "--device-fit", "none", "--out",
+            str(tmp_path / "loads.csv"), "--report", str(tmp_path / "report.json")]
+    with contextlib.redirect_stdout(io.StringIO()) as text:
+        assert main(argv) in (0, 3)
+    assert "its fitting's points as they are" in text.getvalue()
+    assert json.loads((tmp_path / "report.json").read_text())["device_fit"] is None

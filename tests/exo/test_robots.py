@@ -131,11 +131,14 @@ def test_lower_prbm_joints_with_springs(exo, rates):
 
 
 def test_every_movable_joint_has_a_rate(exo, rates):
-    """The Gazebo blocks name exactly the movable joints, with the study's interface rates."""
+    """The Gazebo blocks name exactly the movable joints, with their rates.
+
+    The pelvis interface's is the study's; the sideways joints' nearly free (robots/README.md).
+    """
     assert set(rates) == set(list(exo.names)[1:])
     assert rates["exo_pelvis_interface_sagittal"][0] == pytest.approx(3 / DEG, rel=1e-6)
     for s in SIDES:
-        assert rates[f"exo_{s}_lower_sideways"][0] == pytest.approx(2 / DEG, rel=1e-6)
+        assert rates[f"exo_{s}_lower_sideways"][0] == pytest.approx(0.1 / DEG, rel=1e-6)
     assert list(exo.names)[1:7] == INTERFACE
     assert exo.nq == exo.nv == 6 + 2 + 20 + 10
 

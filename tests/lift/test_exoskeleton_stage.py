@@ -25,7 +25,8 @@ def test_every_frame_converged_and_stable(exo_lift):
 def test_trial_tolerances_change_no_load_that_matters(exo_lift, lift_result, subject):
     """Solved to 1e-8 N m instead of the trial's 1e-4, the wrenches move by under 1e-3 N."""
     exoskeleton, result = exo_lift
-    tight = TrialExoskeleton(subject.human, solver_options=SolverOptions())
+    tight = TrialExoskeleton(subject.human, solver_options=SolverOptions(),
+                             fitting=exoskeleton.assembly.fitting)  # the same fit
     frames = range(60, 160, 4)  # through the deepest stoop, where the strings pull
     q = lift_result.q
     for k in frames:  # each frame started from the trial's own neighbours

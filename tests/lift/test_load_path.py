@@ -108,7 +108,7 @@ def test_the_pelvis_pad_force_is_in_the_pelvis_axes(human):
 
 def _standing_run(human, exoskeleton=None):
     """The device solved on the standing posture as a lift's first and last frames."""
-    device = TrialExoskeleton(human, exoskeleton=exoskeleton)
+    device = TrialExoskeleton(human, exoskeleton=exoskeleton, device_fit="none")
     q = posture(human, "standing")
     frames = [device.solve_frame(q, 0), device.solve_frame(q, 1)]
     return SimpleNamespace(device=DeviceTrajectory.from_frames(frames), q=np.array([q, q]))

@@ -63,7 +63,9 @@ def runs(subject, deep_stoop, tmp_path_factory):
             solver = ExoskeletonSolver(Assembly(subject.human)) if worn else None
             trial = make_synthetic_trial(subject, deep_stoop, directory, feet, noise,
                                          exoskeleton=solver)
-            raw = ["--plates-with-device" if worn else "--no-residual-reduction"]
+            # The trial's device is the fitting's as it is (not fitted to its first frame).
+            raw = (["--plates-with-device", "--device-fit", "none"] if worn
+                   else ["--no-residual-reduction"])
             done[layout] = (trial, *_pipeline(trial, directory, raw, worn))
         return done[layout]
 

@@ -342,7 +342,6 @@ def test_a_run_beyond_what_the_device_can_do_is_failed_not_a_number(inputs):
     assert good["status"] == "ok" and good["failure"] == good["warning"] == ""
     assert math.isfinite(good["peak_l5s1_extension_Nm"]) and good["frames_converged"] == 10
     assert tight["status"] == "failed" and "largest pull of the strings" in tight["failure"]
-    assert "L5/S1 flexion moment the exoskeleton causes" in tight["failure"]
     assert tight["frames"] == tight["frames_converged"] == 10  # the counts are kept
     results = [k for k in good if k.startswith(("peak_", "mean_", "largest_"))]
     assert len(results) > 10 and all(math.isnan(tight[k]) for k in results)

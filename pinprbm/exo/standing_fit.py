@@ -1,0 +1,108 @@
+"""The device fitted to its wearer standing: its foot mounts where its strips hang.
+
+A device is put on standing: the back attachment is strapped to the pelvis, the spring
+elements hang from it, and each foot attachment is clamped on the foot bar where the strip's
+tip is (the bar's clamp slides along it). Worn so, the device carries only its own weight in
+that posture, whatever the wearer's build and stance; a strip held at both ends is unloaded in
+that one posture, so the loads in others (the end of the lift, the stoop) are what the
+device does.
+
+:func:`fit_to_standing` does this for a human posture: it solves the device with its held tips
+free (strings as in the fitting), reads where each tip hangs in its human segment's frame, and
+returns the fitting with those points (:class:`StandingFit`). The device's URDF, its rest
+shapes and rates are left as they are. Lengths in m.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+from ..body.human import HumanModel
+from ..errors import InvalidInputError, NotConvergedError
+from .assembly import Assembly, ExoskeletonOptions
+from .equilibrium import ExoskeletonSolver
+from .fitting import Fitting
+
+#: How the lift fits the device to its wearer (:class:`~pinprbm.lift.exoskeleton.TrialExoskeleton`):
+#: ``"trial"``, its foot mounts where its strips hang on the trial's first frame (the subject
+#: standing with the device on); ``"none"``, the fitting's points as they are; ``"auto"``,
+#: ``"trial"`` for the bundled device and ``"none"`` for a device or fitting of one's own.
+DEVICE_FITS = ("auto", "trial", "none")
+
+
+@dataclass(frozen=True)
+class StandingFit:
+    """A fitting whose held tips are where the device's strips hang in one posture.
+
+    Attributes:
+        fitting: The fitting with the held tips moved (the rest as given).
+        points: Held tip name -> (3,) its new point in its human segment's frame [m].
+        shifts: Held tip name -> (3,) new point less the given one, that frame's axes [m].
+    """
+
+    fitting: Fitting
+    points: dict[str, np.ndarray]
+    shifts: dict[str, np.ndarray]
+
+    def describe(self) -> str:
+        """The mounts' shifts, one clause each (``left_foot 67 mm``)."""
+        return ", ".join(f"{name} {1e3 * np.linalg.norm(shift):.0f} mm"
+                         for name, shift in self.shifts.items())
+
+    def as_dict(self) -> dict:
+        """The points and shifts for a JSON report [m]."""
+        return {name: {"human_frame": tip.human_frame, "point_m": self.points[name].tolist(),
+                       "shift_m": self.shifts[name].tolist(),
+                       "shift_mm": float(1e3 * np.linalg.norm(self.shifts[name]))}
+                for name, tip in ((t.name, t) for t in self.fitting.held_tips)}
+
+
+def fit_to_standing(human: HumanModel, q_human: np.ndarray,
+                    options: ExoskeletonOptions | None = None,
+                    exoskeleton: str | Path | None = None,
+                    fitting: str | Path | Fitting | None = None) -> StandingFit:
+    """The device's fitting with its held tips where its strips hang at `q_human`.
+
+    Args:
+        human: The wearer's model.
+        q_human: The standing posture the device is put on in (the human's configuration).
+        options: Design changes of the bundled device (as the assembly takes them).
+        exoskeleton: A device of one's own, its URDF (None: the bundled one).
+        fitting: Its fitting, a file or a read one (None: beside the URDF, else the bundled).
+
+    Raises:
+        InvalidInputError: The device has no held tips to fit, or does not come to rest with
+            them free on this posture.
+    """
+    given = Assembly(human, options, exoskeleton, fitting).fitting
+    if not given.held_tips:
+        raise InvalidInputError(
+            f"the device of {given.source} holds no spring tip at the wearer (its fitting's "
+            "held_tips is empty): there are no mounts to fit; run it with the fitting as it is "
+            "(device fit 'none')")
+    free = Assembly(human, options, exoskeleton, replace(given, held_tips=()))
+    try:
+        result = ExoskeletonSolver(free).solve(q_human)
+    except NotConvergedError as error:
+        raise InvalidInputError(
+            f"the device does not come to rest with its spring tips free on the posture it is "
+            f"fitted in ({error}): it cannot be fitted there; run it with its fitting as it is "
+            "(device fit 'none')") from None
+    if not result.stable:
+        raise InvalidInputError(
+            "the device hangs in an unstable shape with its spring tips free on the posture it "
+            "is fitted in: it cannot be fitted there; run it with its fitting as it is (device "
+            "fit 'none')")
+    ev = result.equilibrium.evaluation
+    points, shifts, tips = {}, {}, []
+    for tip in given.held_tips:
+        point = ev.placement(tip.human_frame).actInv(ev.placement(tip.device_frame).translation)
+        points[tip.name] = point
+        shifts[tip.name] = point - np.asarray(tip.point, dtype=float)
+        tips.append(replace(tip, point=tuple(float(x) for x in point)))
+    fitted = replace(given, held_tips=tuple(tips),
+                     source=f"{given.source}, its held tips fitted to the wearer standing")
+    return StandingFit(fitted, points, shifts)
