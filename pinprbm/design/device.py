@@ -4,7 +4,9 @@ The device's own URDF (the bundled one, or the problem's) with every spring join
 block given the design's rate and rest position (:mod:`pinprbm.exo.urdf`), at full
 precision, and its fitting. The fitting is written as
 ``exoskeleton_fitting.json`` beside the URDF, where ``--exoskeleton`` finds it, with the
-design's string rest lengths and the held tips' points on the feet.
+design's string rest lengths and the held tips' points on the feet: those the design was judged
+with (fitted to its trial's subject, :attr:`~pinprbm.design.trial.TrialDesign.standing_fit`),
+moved by the foot mounts' parameters.
 """
 
 from __future__ import annotations
@@ -49,10 +51,12 @@ def design_texts(design, p, exoskeleton=None, fitting=None) -> tuple[str, str]:
     for string in document.get("strings", []):
         if string["name"] in lengths:
             string["rest_length_m"] = float(lengths[string["name"]])
+    judged = {tip.name: np.array(tip.point) for tip in design.assembly.fitting.held_tips}
     for tip in document.get("held_tips", []):
+        point = judged.get(tip["name"], np.array(tip["point_m"], dtype=float))
         if tip["name"] in design.space.mounts:
-            moved = np.array(tip["point_m"]) + design.space.mount_offset(tip["name"], p)
-            tip["point_m"] = moved.tolist()
+            point = point + design.space.mount_offset(tip["name"], p)
+        tip["point_m"] = point.tolist()
     return text, json.dumps(document, indent=2) + "\n"
 
 

@@ -152,7 +152,8 @@ def trial_designs(problem: DesignProblem, solver_options=None) -> tuple[list, li
                     f"0:{inputs.trial.n_frames}, the frames of {inputs.trial.source}")
             frames = np.arange(start, stop)
         design = TrialDesign(inputs, problem.names, frames, exoskeleton=problem.exoskeleton,
-                             fitting=problem.fitting, solver_options=solver_options,
+                             fitting=problem.fitting, device_fit=problem.device_fit,
+                             solver_options=solver_options,
                              standing=problem.limits.standing_posture
                              if problem.limits.standing else None,
                              muscles=problem.objective.kind == "peak_muscle_compression")

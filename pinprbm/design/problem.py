@@ -6,6 +6,9 @@
     # trials = [{c3d = "lift.c3d", forces = "forces.csv", box = "box.csv"}]
     frames = [0, 181]                   # optional: a part of each trial (start, stop)
     # exoskeleton = "my_device.urdf"    # optional: a device of one's own (and fitting = ...)
+    # device_fit = "auto"               # trial: its foot mounts where its strips hang on each
+                                        # trial's first frame; none: the fitting's points; auto:
+                                        # trial for the bundled device (pinprbm lift's default)
 
     [objective]
     kind = "peak_l5s1"                  # peak_l5s1, cumulative_l5s1, hybrid, peak_compression,
@@ -47,12 +50,13 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..errors import InvalidInputError, NotFoundError
+from ..exo.standing_fit import DEVICE_FITS
 from ..mocap.bundled import STOOP_TRIALS
 from .objectives import FIBREGLASS_ALLOWABLE, OTHER_JOINTS, Limits, Objective
 from .space import KINDS, unknown_parameter
 from .trial import STANDING_POSTURES
 
-TOP_KEYS = ("trials", "frames", "exoskeleton", "fitting", "objective", "parameters",
+TOP_KEYS = ("trials", "frames", "exoskeleton", "fitting", "device_fit", "objective", "parameters",
             "constraints", "optimizer")
 PARAMETER_KEYS = ("name", "lower", "upper", "initial")
 OBJECTIVE_KEYS = ("kind", "smoothing", "weight")
@@ -85,6 +89,8 @@ class DesignProblem:
         limits: What is limited.
         frames: (start, stop) of each trial's frames judged, or None: all.
         exoskeleton, fitting: A device of one's own, or None: the bundled one.
+        device_fit: How the device is fitted to each trial's subject
+            (:data:`~pinprbm.exo.standing_fit.DEVICE_FITS`; as ``pinprbm lift --device-fit``).
         max_iterations: The optimiser's iterations at most.
         tolerance: Its tolerance on the (scaled) objective.
         source: Where it was read from.
@@ -97,6 +103,7 @@ class DesignProblem:
     frames: tuple[int, int] | None = None
     exoskeleton: Path | None = None
     fitting: Path | None = None
+    device_fit: str = "auto"
     max_iterations: int = 30
     tolerance: float = 1e-6
     source: str = "the design problem"
@@ -166,6 +173,7 @@ def problem_from(data: dict, source: str, folder: Path = Path(".")) -> DesignPro
         frames=_frames(table.get("frames"), source),
         exoskeleton=_path(table.get("exoskeleton"), folder, f"{source}: exoskeleton"),
         fitting=_path(table.get("fitting"), folder, f"{source}: fitting"),
+        device_fit=_device_fit(table.get("device_fit", "auto"), source),
         max_iterations=iterations, tolerance=tolerance, source=source)
 
 
@@ -175,6 +183,13 @@ def _table(value, where: str, known: tuple[str, ...]) -> dict:
     unknown = [key for key in value if key not in known]
     if unknown:
         raise InvalidInputError(f"{where}: unknown key {unknown[0]!r}; known: {', '.join(known)}")
+    return value
+
+
+def _device_fit(value, source: str) -> str:
+    if value not in DEVICE_FITS:
+        raise InvalidInputError(f"{source}: device_fit must be one of {', '.join(DEVICE_FITS)}, "
+                                f"got {value!r}")
     return value
 
 

@@ -2,7 +2,9 @@
 
 :func:`verify` runs each trial through :func:`~pinprbm.lift.pipeline.run_lift` with the
 written URDF (``--exoskeleton``'s way) and computes the objective from the lift's own L5/S1
-curves, so the report shows that the file holds the design the optimiser judged.
+curves, so the report shows that the file holds the design the optimiser judged. The written
+fitting holds the first trial's foot points (fitted to its subject); each other trial is run
+with the same URDF and its own.
 """
 
 from __future__ import annotations
@@ -24,9 +26,9 @@ from .space import KINDS
 URDF_FILE = "design.urdf"
 
 
-def design_files(problem, result) -> dict[str, str]:
-    """The final design's URDF and fitting texts, by file name."""
-    urdf, fitting = design_texts(result.designs[0], result.final, problem.exoskeleton,
+def design_files(problem, result, design=None) -> dict[str, str]:
+    """The final design's URDF and fitting texts, by file name, on `design`'s trial (the first)."""
+    urdf, fitting = design_texts(design or result.designs[0], result.final, problem.exoskeleton,
                                  problem.fitting)
     return {URDF_FILE: urdf, FITTING_NAME: fitting}
 
@@ -35,9 +37,11 @@ def verify(problem, result, files: dict[str, str]) -> dict:
     """The objective of the written design, from lifts run with its URDF (see the module doc)."""
     values = []
     with tempfile.TemporaryDirectory() as folder:
-        for name, text in files.items():
-            Path(folder, name).write_text(text, encoding="utf-8")
-        for design, outputs in zip(result.designs, result.first.outputs, strict=True):
+        for k, (design, outputs) in enumerate(zip(result.designs, result.first.outputs,
+                                                  strict=True)):
+            texts = files if k == 0 else design_files(problem, result, design)
+            for name, text in texts.items():
+                Path(folder, name).write_text(text, encoding="utf-8")
             device = TrialExoskeleton(design.subject.human,
                                       exoskeleton=Path(folder, URDF_FILE))
             lift = run_lift(design.inputs, device=device, kinematics=design.kinematics,
@@ -107,6 +111,8 @@ def report(problem, result, verification: dict) -> dict:
         "binding": [limit for limit in result.limits if limit["binding"]] + result.bounds,
         "limits": result.limits,
         "verification": verification,
+        "device_fit": {tag: None if design.standing_fit is None else design.standing_fit.as_dict()
+                       for tag, design in zip(result.tags, result.designs, strict=True)},
         "trials": {which: trial_summary(judged, result.designs, result.tags, problem.limits)
                    for which, judged in (("initial", result.first), ("final", result.last))},
     }

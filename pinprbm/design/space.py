@@ -74,6 +74,8 @@ JOINT_RATES = ("pelvis_sagittal_stiffness", "pelvis_frontal_stiffness",
                "pelvis_transverse_stiffness", "pelvis_translation_stiffness",
                "lower_sideways_stiffness")
 MOUNT_AXES = {"x": "x (forward)", "y": "y (up the shank)"}
+#: The foot mounts' parameters (the held tips' points on the feet).
+MOUNT_PARAMETERS = tuple(f"foot_mount_{axis}" for axis in MOUNT_AXES)
 #: The geometric parameters (the bundled device rebuilt for each value, module doc).
 GEOMETRIC = ("lower_root_x", "lower_root_y", "lower_length")
 #: Their central differences: (offset [m], weight [1/m]) of the fourth-order stencil

@@ -34,6 +34,7 @@ from ..errors import InvalidInputError, NotConvergedError
 from ..exo.assembly import ExoskeletonOptions
 from ..exo.design import PARAMS
 from ..exo.standing import carried_mass, interface_loads, l5s1_moment, lumbar_centre
+from ..exo.standing_fit import fit_to_standing, resolved_fit
 from ..lift.device import CARRIED
 from ..lift.exoskeleton import TrialExoskeleton
 from ..lift.extensors import extensor_force
@@ -46,7 +47,7 @@ from ..statics.constraints import StringConstraint
 from ..statics.equilibrium import SolverOptions
 from ..statics.kinematics import Point
 from .sensitivities import Rebuilt, frame_sensitivity
-from .space import STENCIL, DesignSpace, space_of
+from .space import MOUNT_PARAMETERS, STENCIL, DesignSpace, space_of
 
 #: The standing postures the device is also solved in, for the standing limits.
 STANDING_POSTURES = {
@@ -160,6 +161,11 @@ class TrialDesign:
             its kinematics those of the whole.
         options: The device's options.
         exoskeleton, fitting: A device of one's own (default: the bundled one).
+        device_fit: How the device is fitted to the subject
+            (:data:`~pinprbm.exo.standing_fit.DEVICE_FITS`): with ``"trial"`` (``"auto"``'s
+            choice for the bundled device) its foot mounts are put where the given design's
+            strips hang on the trial's first frame, once: every design is then judged with
+            those mounts (:attr:`standing_fit`), as a lift of the written device runs it.
         solver_options: The frames' solver settings (default: the trial's,
             :data:`~pinprbm.lift.exoskeleton.TRIAL_TOLERANCES`).
         standing: Also solve the device on the subject standing upright, in the postures of
@@ -171,7 +177,7 @@ class TrialDesign:
     def __init__(self, inputs, names, frames=None, options: ExoskeletonOptions | None = None,
                  exoskeleton: str | Path | None = None, fitting: str | Path | None = None,
                  solver_options: SolverOptions | None = None, standing: str | None = None,
-                 muscles: bool = False):
+                 muscles: bool = False, device_fit: str = "auto"):
         self.inputs = inputs
         kinematics = compute_kinematics(inputs.trial, inputs.subject, inputs.options)
         baseline = run_lift(inputs, kinematics=kinematics)
@@ -190,6 +196,19 @@ class TrialDesign:
         self._baseline = baseline
         self._names, self._exoskeleton, self._fitting = tuple(names), exoskeleton, fitting
         self._options = options or ExoskeletonOptions()
+        #: The device's fit to the subject (:class:`~pinprbm.exo.standing_fit.StandingFit`),
+        #: or None: its fitting as given.
+        self.standing_fit = None
+        if resolved_fit(device_fit, exoskeleton, fitting) == "trial":
+            mounts = [name for name in names if name in MOUNT_PARAMETERS]
+            if mounts:
+                raise InvalidInputError(
+                    f"{', '.join(mounts)} design the foot mounts, which the device's fit to the "
+                    "subject sets (they go where its strips hang on the trial's first frame): "
+                    "design them with the fitting's points as they are, device_fit = \"none\"")
+            self.standing_fit = fit_to_standing(human, self.kinematics.q[0], self._options,
+                                                exoskeleton, fitting)
+            self._fitting = self.standing_fit.fitting
         self._builds: OrderedDict[tuple, _Build] = OrderedDict()  # by geometry, newest last
         self._current: _Build | None = None
         build = self._build(None, solver_options)

@@ -33,6 +33,20 @@ from .fitting import Fitting
 DEVICE_FITS = ("auto", "trial", "none")
 
 
+def resolved_fit(device_fit: str, exoskeleton, fitting) -> str:
+    """``"trial"`` or ``"none"``: `device_fit` with ``"auto"`` decided (:data:`DEVICE_FITS`).
+
+    Raises:
+        InvalidInputError: Not one of :data:`DEVICE_FITS`.
+    """
+    if device_fit not in DEVICE_FITS:
+        raise InvalidInputError(f"device_fit must be one of {', '.join(DEVICE_FITS)}, not "
+                                f"{device_fit!r}")
+    if device_fit == "auto":
+        return "trial" if exoskeleton is None and fitting is None else "none"
+    return device_fit
+
+
 @dataclass(frozen=True)
 class StandingFit:
     """A fitting whose held tips are where the device's strips hang in one posture.

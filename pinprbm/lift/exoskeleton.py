@@ -30,12 +30,12 @@ from pathlib import Path
 import numpy as np
 
 from ..body.human import HumanModel
-from ..errors import InvalidInputError, NotConvergedError
+from ..errors import NotConvergedError
 from ..exo.assembly import Assembly, ExoskeletonOptions
 from ..exo.equilibrium import EXTRAPOLATION, ExoEquilibrium, ExoskeletonSolver
 from ..exo.fitting import Fitting
 from ..exo.standing import carried_mass
-from ..exo.standing_fit import DEVICE_FITS, StandingFit, fit_to_standing
+from ..exo.standing_fit import StandingFit, fit_to_standing, resolved_fit
 from ..statics.equilibrium import SolverOptions
 from .device import CARRIED, DeviceFrame
 from .inverse_dynamics import ExternalWrench
@@ -77,12 +77,7 @@ class TrialExoskeleton:
         fitting: str | Path | Fitting | None = None,
         device_fit: str = "auto",
     ):
-        if device_fit not in DEVICE_FITS:
-            raise InvalidInputError(f"device_fit must be one of {', '.join(DEVICE_FITS)}, not "
-                                    f"{device_fit!r}")
-        if device_fit == "auto":
-            device_fit = "trial" if exoskeleton is None and fitting is None else "none"
-        self.device_fit = device_fit
+        self.device_fit = resolved_fit(device_fit, exoskeleton, fitting)
         self._device = (human, options, exoskeleton, fitting)
         self._solver_options = solver_options or TRIAL_TOLERANCES
         self.assembly = Assembly(human, options, exoskeleton, fitting)

@@ -25,4 +25,4 @@ def stoop1():
 def tight_design(stoop1):
     """Frames of stoop1 solved to 1e-10 N m, the device standing, the muscle model too."""
     return TrialDesign(stoop1, NAMES, FRAMES, solver_options=CHECK_TOLERANCES,
-                       standing="neutral", muscles=True)
+                       standing="neutral", muscles=True, device_fit="none")  # it has mounts

@@ -25,9 +25,13 @@ MOVED = (-0.05, -0.11, 0.8)
 
 @pytest.fixture(scope="module")
 def root_design(stoop1):
-    """Two stoop frames to 1e-10 N m, the trial's standing frames, the muscle model too."""
+    """Two stoop frames to 1e-10 N m, the trial's standing frames, the muscle model too.
+
+    The fitting as given: fitted to the trial's first frame, the feet's force there is zero,
+    where its size has no derivative for the differences to check.
+    """
     return TrialDesign(stoop1, NAMES, (100, 130), solver_options=CHECK_TOLERANCES,
-                       standing="trial", muscles=True)
+                       standing="trial", muscles=True, device_fit="none")
 
 
 def moved(design):

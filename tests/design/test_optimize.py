@@ -19,6 +19,7 @@ from pinprbm.design.optimize import (
     trial_designs,
 )
 from pinprbm.design.problem import problem_from, read_problem
+from pinprbm.design.trial import TrialDesign
 from pinprbm.errors import InvalidInputError
 from pinprbm.exo.assembly import robots_dir
 from pinprbm.exo.urdf import read_device
@@ -97,6 +98,22 @@ def test_the_command_writes_the_design_whole(tmp_path, capsys):
     final = report["parameters"]["upper_stiffness"]["final"]
     assert rate == pytest.approx(91.67324722 * final / 1.6, rel=1e-8)
     assert (out / "history.csv").read_text().startswith("iteration,evaluations,objective")
+    # The bundled device fitted to stoop1's first frame: the written fitting holds the foot
+    # points every design was judged with (the report's), not the bundled fitting's.
+    fitted = report["device_fit"]["stoop1"]
+    written = json.loads((out / "exoskeleton_fitting.json").read_text())["held_tips"]
+    for tip in written:
+        assert tip["point_m"] == pytest.approx(fitted[tip["name"]]["point_m"], abs=1e-12)
+        assert fitted[tip["name"]]["shift_mm"] > 10.0
+
+
+def test_foot_mounts_are_not_designed_on_a_fitted_device(stoop1):
+    """The fit sets the foot mounts: designing them too is refused, naming the way out."""
+    with pytest.raises(InvalidInputError, match='foot_mount_x design the foot mounts, which '
+                       '.*device_fit = "none"'):
+        TrialDesign(stoop1, ("foot_mount_x", "lower_stiffness"), (100, 101))
+    design = TrialDesign(stoop1, ("foot_mount_x",), (100, 101), device_fit="none")
+    assert design.standing_fit is None
 
 
 def test_the_muscle_models_compression_is_optimised_and_verified(tmp_path, capsys):

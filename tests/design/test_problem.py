@@ -76,6 +76,7 @@ def test_reversed_bounds_are_refused():
      "unknown other_joints_reference 'initial'.*without_device.*initial_design"),
     ({"constraints": {"standing_moment_nm": 0}}, "standing_moment_nm must be > 0"),
     ({"constraints": {"standing_posture": "static"}}, "standing_posture must be one of.*trial"),
+    ({"device_fit": "standing"}, "p.toml: device_fit must be one of auto, trial, none"),
 ])
 def test_bad_problems_are_refused(part, message):
     with pytest.raises(InvalidInputError, match=message):

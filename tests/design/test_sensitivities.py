@@ -94,7 +94,7 @@ def test_loads_are_the_lifts_with_the_device(stoop1):
     design = TrialDesign(stoop1, ("lower_stiffness",), frames, muscles=True)
     assert design.reduction is not None  # the bundled trial is reduced by default
     outputs = design.evaluate(design.initial, warm=False)
-    lift = run_lift(stoop1, device=TrialExoskeleton(design.subject.human, device_fit="none"),
+    lift = run_lift(stoop1, device=TrialExoskeleton(design.subject.human),
                     reduction=design.reduction)
     assert np.allclose(outputs.moments, lift.joint_moments[frames], atol=1e-3, rtol=0)
     assert np.allclose(outputs.extension, lift.l5s1_extension[frames], atol=1e-3, rtol=0)
@@ -113,7 +113,7 @@ def test_the_trials_standing_postures_are_the_lifts_standing_check(stoop1):
     # the figures of the lift's own standing check there (its device run, its wrenches).
     design = TrialDesign(stoop1, ("lower_stiffness",), np.array([100]), standing="trial")
     outputs = design.evaluate(design.initial, warm=False)
-    lift = run_lift(stoop1, device=TrialExoskeleton(stoop1.subject.human, device_fit="none"),
+    lift = run_lift(stoop1, device=TrialExoskeleton(stoop1.subject.human),
                     kinematics=design.kinematics)
     checks = {c.name: c.value for c in standing_checks(lift, stoop1.subject.human.model)}
     assert design.standing_labels == [", frame 0", ", frame 180"]
