@@ -257,11 +257,11 @@ def run(args) -> int:
         result = run_lift(trial, subject, options, device=_streaming(exo, viewer),
                           progress=progress, kinematics=kinematics, loads=baseline.loads,
                           reduction=baseline.reduction)
-    checks = trial_checks(inputs, baseline, result)
+    fit = None if exo is None else exo.standing_fit
+    checks = trial_checks(inputs, baseline, result, fit)
     frames = _frames(inputs, result, exo) if shown else None
     plot = _l5s1_plot(inputs, baseline, result, exo) if shown else None
     # The outputs and the summary come first: they are whole whatever the viewer does next.
-    fit = None if exo is None else exo.standing_fit
     written = _write_outputs(args, inputs, baseline, result, checks, scene, frames, plot, fit)
     _print_summary(args, inputs, kinematics, baseline, result, checks, written,
                    time.perf_counter() - start, fit)

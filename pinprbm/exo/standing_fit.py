@@ -19,8 +19,10 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
+import pinocchio as pin
 
 from ..body.human import HumanModel
+from ..body.postures import posture
 from ..errors import InvalidInputError, NotConvergedError
 from .assembly import Assembly, ExoskeletonOptions
 from .equilibrium import ExoskeletonSolver
@@ -55,11 +57,15 @@ class StandingFit:
         fitting: The fitting with the held tips moved (the rest as given).
         points: Held tip name -> (3,) its new point in its human segment's frame [m].
         shifts: Held tip name -> (3,) new point less the given one, that frame's axes [m].
+        tilt_deg: How far the segment the device is worn on is turned from its upright pose
+            (the human model's neutral standing) in the fitting posture [deg]: a device
+            fitted on a stooped posture is unloaded there, not standing.
     """
 
     fitting: Fitting
     points: dict[str, np.ndarray]
     shifts: dict[str, np.ndarray]
+    tilt_deg: float = 0.0
 
     def describe(self) -> str:
         """The mounts' shifts, one clause each (``left_foot 67 mm``)."""
@@ -67,11 +73,13 @@ class StandingFit:
                          for name, shift in self.shifts.items())
 
     def as_dict(self) -> dict:
-        """The points and shifts for a JSON report [m]."""
-        return {name: {"human_frame": tip.human_frame, "point_m": self.points[name].tolist(),
-                       "shift_m": self.shifts[name].tolist(),
-                       "shift_mm": float(1e3 * np.linalg.norm(self.shifts[name]))}
-                for name, tip in ((t.name, t) for t in self.fitting.held_tips)}
+        """The report's entry: the posture's tilt [deg], each held tip's point and shift [m]."""
+        tips = {tip.name: {"human_frame": tip.human_frame,
+                           "point_m": self.points[tip.name].tolist(),
+                           "shift_m": self.shifts[tip.name].tolist(),
+                           "shift_mm": float(1e3 * np.linalg.norm(self.shifts[tip.name]))}
+                for tip in self.fitting.held_tips}
+        return {"tilt_deg": self.tilt_deg, "held_tips": tips}
 
 
 def fit_to_standing(human: HumanModel, q_human: np.ndarray,
@@ -96,7 +104,7 @@ def fit_to_standing(human: HumanModel, q_human: np.ndarray,
         raise InvalidInputError(
             f"the device of {given.source} holds no spring tip at the wearer (its fitting's "
             "held_tips is empty): there are no mounts to fit; run it with the fitting as it is "
-            "(device fit 'none')")
+            "(device_fit 'none'; pinprbm lift --device-fit none)")
     free = Assembly(human, options, exoskeleton, replace(given, held_tips=()))
     try:
         result = ExoskeletonSolver(free).solve(q_human)
@@ -104,12 +112,12 @@ def fit_to_standing(human: HumanModel, q_human: np.ndarray,
         raise InvalidInputError(
             f"the device does not come to rest with its spring tips free on the posture it is "
             f"fitted in ({error}): it cannot be fitted there; run it with its fitting as it is "
-            "(device fit 'none')") from None
+            "(device_fit 'none'; pinprbm lift --device-fit none)") from None
     if not result.stable:
         raise InvalidInputError(
             "the device hangs in an unstable shape with its spring tips free on the posture it "
-            "is fitted in: it cannot be fitted there; run it with its fitting as it is (device "
-            "fit 'none')")
+            "is fitted in: it cannot be fitted there; run it with its fitting as it is "
+            "(device_fit 'none'; pinprbm lift --device-fit none)")
     ev = result.equilibrium.evaluation
     points, shifts, tips = {}, {}, []
     for tip in given.held_tips:
@@ -119,4 +127,19 @@ def fit_to_standing(human: HumanModel, q_human: np.ndarray,
         tips.append(replace(tip, point=tuple(float(x) for x in point)))
     fitted = replace(given, held_tips=tuple(tips),
                      source=f"{given.source}, its held tips fitted to the wearer standing")
-    return StandingFit(fitted, points, shifts)
+    return StandingFit(fitted, points, shifts, upright_tilt_deg(human, given.worn_on, q_human))
+
+
+def upright_tilt_deg(human: HumanModel, frame: str, q_human: np.ndarray) -> float:
+    """The angle [deg] between `frame`'s upward axis at `q_human` and the vertical.
+
+    Its upward axis is the one vertical in the human model's neutral standing posture.
+    """
+    model, data = human.model, human.model.createData()
+    frame_id = model.getFrameId(frame)
+    up = np.array([0.0, 0.0, 1.0])
+    pin.framesForwardKinematics(model, data, posture(human, "standing"))
+    axis = data.oMf[frame_id].rotation.T @ up  # the frame's axis that is up standing
+    pin.framesForwardKinematics(model, data, np.asarray(q_human, dtype=float))
+    cosine = float(np.clip(up @ data.oMf[frame_id].rotation @ axis, -1.0, 1.0))
+    return float(np.degrees(np.arccos(cosine)))

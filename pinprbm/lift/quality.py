@@ -322,7 +322,23 @@ def report_json(frames: int, converged: int, box_mass: float | None, box_source:
     return json.dumps(json_safe(payload), indent=2, allow_nan=False) + "\n"
 
 
-def trial_checks(inputs, without, with_device=None) -> list[Check]:
+#: A device fitted to its wearer on a posture whose pelvis is turned further than this from
+#: upright was fitted in a stoop, not standing [deg] (stoop1's first frame: 4.6 deg).
+FIT_TILT_LIMIT = 15.0
+
+
+def fit_check(fit) -> Check:
+    """The posture the device was fitted to the subject in is upright (a failed check if not).
+
+    Args:
+        fit: The fit (:class:`~pinprbm.exo.standing_fit.StandingFit`).
+    """
+    return Check("exo_fit_upright", fit.tilt_deg, FIT_TILT_LIMIT, "deg",
+                 "tilt from upright of the segment the exoskeleton is worn on, in the posture "
+                 "it was fitted to the subject in (the trial's first frame)")
+
+
+def trial_checks(inputs, without, with_device=None, fit=None) -> list[Check]:
     """Every quality check of a trial's run: marker fit, residuals, the inputs, the device.
 
     Args:
@@ -331,6 +347,8 @@ def trial_checks(inputs, without, with_device=None) -> list[Check]:
             and the human model (the plates were recorded without the device); after a
             residual reduction, the reduced run with its fitted subject.
         with_device: The run with the device, if any (its frames solved, its springs' bends).
+        fit: The device's fit to the subject, if it was fitted
+            (:class:`~pinprbm.exo.standing_fit.StandingFit`): its posture is checked upright.
 
     Returns:
         The checks, in the order of the summary; ``all(c.passed for c in checks)`` is the
@@ -349,6 +367,8 @@ def trial_checks(inputs, without, with_device=None) -> list[Check]:
         device = with_device.device
         if not device.converged.any() or np.isfinite(device.largest_joint_angle_deg).any():
             checks.append(exoskeleton_joint_check(with_device))  # a device with PRBM beams
+        if fit is not None:
+            checks.append(fit_check(fit))
         checks += standing_checks(with_device, inputs.subject.human.model)
         checks.append(joint_rise_check(without, with_device))
     return checks

@@ -152,8 +152,9 @@ def test_the_device_fit_is_said_and_reported_with_the_mounts_points(run):
     names its planes.
     """
     summary, report = run["summary"], run["report"]
-    fit = report["device_fit"]
+    fit = report["device_fit"]["held_tips"]
     assert set(fit) == {"left_foot", "right_foot"}
+    assert report["device_fit"]["tilt_deg"] < 10.0  # the subject standing on its first frame
     for name, entry in fit.items():
         assert entry["human_frame"] == name
         assert f"{name} {entry['shift_mm']:.0f} mm" in summary

@@ -100,7 +100,7 @@ def test_the_command_writes_the_design_whole(tmp_path, capsys):
     assert (out / "history.csv").read_text().startswith("iteration,evaluations,objective")
     # The bundled device fitted to stoop1's first frame: the written fitting holds the foot
     # points every design was judged with (the report's), not the bundled fitting's.
-    fitted = report["device_fit"]["stoop1"]
+    fitted = report["device_fit"]["stoop1"]["held_tips"]
     written = json.loads((out / "exoskeleton_fitting.json").read_text())["held_tips"]
     for tip in written:
         assert tip["point_m"] == pytest.approx(fitted[tip["name"]]["point_m"], abs=1e-12)

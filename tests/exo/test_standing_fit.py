@@ -10,7 +10,7 @@ from pinprbm.exo.fitting import read_fitting
 from pinprbm.exo.standing import standing_loads
 from pinprbm.exo.standing_fit import fit_to_standing
 from pinprbm.lift.exoskeleton import TrialExoskeleton
-from pinprbm.lift.quality import standing_checks
+from pinprbm.lift.quality import fit_check, standing_checks
 from tests.exo.test_standing import _rest_shifted
 from tests.lift.test_load_path import _standing_run
 
@@ -85,5 +85,18 @@ def test_a_device_without_held_tips_has_nothing_to_fit(human, tmp_path):
     from dataclasses import replace
 
     free = replace(read_fitting(robots_dir() / "exoskeleton_fitting.json"), held_tips=())
-    with pytest.raises(InvalidInputError, match="holds no spring tip.*device fit 'none'"):
+    with pytest.raises(InvalidInputError, match="holds no spring tip.*--device-fit none"):
         fit_to_standing(human, posture(human, "standing"), fitting=free)
+
+
+def test_a_device_fitted_in_a_stoop_fails_the_upright_check(human):
+    """Fitted on a 90 deg stoop, the pelvis turned far from upright, the check fails.
+
+    Fitted in the neutral posture the tilt is zero and it passes.
+    """
+    stooped = fit_to_standing(human, posture(human, "stoop"))
+    assert stooped.tilt_deg > 45.0
+    assert fit_check(stooped).failed
+    upright = fit_to_standing(human, posture(human, "standing"))
+    assert upright.tilt_deg == pytest.approx(0.0, abs=1e-6)
+    assert fit_check(upright).passed
