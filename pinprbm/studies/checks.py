@@ -15,14 +15,13 @@ A run's :class:`RunStatus` is one of
 The limits of what the device can do. The model itself has none: the hands follow the markers
 whatever the load, the PRBM pieces are rigid along their length, the strings do not stretch
 and the stiff interface bushings pass on any force, so an over-tight string
-(``string_rest_length=0.01``: 20 kN on stoop1) or springs 30 times too stiff
-(``lower_stiffness=50``) converge, to loads no person wears:
+(``string_rest_length=0.01``: 22 kN on stoop1) converges, to loads no person wears:
 
 - :data:`STRING_LIMIT` ``string_tension``: the strings' pull on the gloves, both together in a
   frame, at most the weight of the subject and the box, (m_subject + m_box) g. The hands hold
   what the strings pull; arms that hold more than the whole body and the box (what they carry
-  hanging from a bar with the box in hand) hold no lift. The bundled device pulls 186 N at most
-  on stoop1, a fifth of its 947 N.
+  hanging from a bar with the box in hand) hold no lift. The bundled device pulls 254 N at most
+  on stoop1 (docs/sweep.md), about a quarter of its 947 N.
 - :data:`FLEXION_LIMIT` ``l5s1_flexion``: the flexion moment the device causes at L5/S1 (where
   the moment with it is flexion, the smaller of that flexion and the device's change of the
   moment), at most the peak extension moment of the same frames without it. Beyond, the device

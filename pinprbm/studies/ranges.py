@@ -9,7 +9,7 @@ input                           unit       default range     source
 ==============================  =========  ================  ==================================
 lower_stiffness, upper_stiffness N m/deg   1.44 to 1.76      the study: 1.44 measured, 1.6 used
 pelvis_sagittal_stiffness       N m/deg    x0.5 to x2, log   assumption: the study's 3, a guess
-lower_sideways_stiffness        N m/deg    x0.5 to x2, log   assumption: the study's 2, a guess
+lower_sideways_stiffness        N m/deg    x0.5 to x2, log   the bundled 0.1 (study: 2), a guess
 pelvis_frontal/transverse_...   N m/deg    x0.2 to x5, log   assumption: the stiff bushings
 pelvis_translation_stiffness    N/m        x0.2 to x5, log   assumption: the stiff bushings
 box_mass                        kg         x0.97 to x1.03    its two measurements on stoop1-3

@@ -40,7 +40,7 @@ def test_regression_pin_stoop1_without_the_exoskeleton(measured_lifts):
 
 
 def test_regression_pin_stoop1_with_the_exoskeleton(measured_lifts):
-    """Regression pin: peak L5/S1 144.6 N m (-34.3 %), 2951 N compression, 122 N per string.
+    """Regression pin: peak L5/S1 144.6 N m (-34.3 %), 2952 N compression, 122 N per string.
 
     The raw inverse dynamics, the device fitted to the trial's first frame (the default).
     """
@@ -48,7 +48,7 @@ def test_regression_pin_stoop1_with_the_exoskeleton(measured_lifts):
     assert _peak(worn.l5s1_extension) == pytest.approx(144.6, abs=0.1)
     change = 100 * (_peak(worn.l5s1_extension) / _peak(bare.l5s1_extension) - 1)
     assert change == pytest.approx(-34.3, abs=0.1)
-    assert _peak(worn.l5s1_compression_with_extensors) == pytest.approx(2951.0, abs=1.0)
+    assert _peak(worn.l5s1_compression_with_extensors) == pytest.approx(2951.5, abs=1.0)
     assert np.all(worn.device.converged)
     for side in ("left", "right"):
         assert _peak(worn.device.tension(f"{side}_string")) == pytest.approx(121.5, abs=1.5)
