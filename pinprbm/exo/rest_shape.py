@@ -26,11 +26,11 @@ from __future__ import annotations
 import numpy as np
 
 from ..beams.prbm import ChainGeometry
-from ..errors import InvalidInputError
+from ..errors import InvalidInputError, NotConvergedError
 
 GRAVITY = 9.81  # [m/s^2]
 NEWTON_STEPS = 30
-CONTINUATION_STEPS = 10
+CONTINUATION_STEPS = 40  # 10 lose the way to a strip far longer than its chord (0.95 m to 0.71 m)
 TOLERANCE = 1e-13  # [m, rad]: the tip's miss and the stationarity residual
 
 
@@ -71,8 +71,15 @@ def least_bent_chain(geometry: ChainGeometry, target) -> np.ndarray:
     n = geometry.springs.size
     theta = np.full(n, 2.0 * np.arctan2(target[1], target[0]) / n)
     start, lam = _frames(geometry, theta)[3], np.zeros(2)
-    for t in np.linspace(0.0, 1.0, CONTINUATION_STEPS + 1):
-        theta, lam = _newton(geometry, (1.0 - t) * start + t * target, theta, lam)
+    try:
+        for t in np.linspace(0.0, 1.0, CONTINUATION_STEPS + 1):
+            theta, lam = _newton(geometry, (1.0 - t) * start + t * target, theta, lam)
+    except NotConvergedError:
+        raise InvalidInputError(
+            f"no rest shape found reaching {target.tolist()} m (mount frame) from the clamp "
+            f"along a {geometry.length:g} m strip: Newton's method lost its way at "
+            f"{100 * t:.0f} % of the continuation; move the mount or the foot point, or change "
+            "the strip's length") from None
     return theta
 
 
@@ -92,10 +99,8 @@ def _newton(geometry: ChainGeometry, target: np.ndarray, theta: np.ndarray, lam:
         kkt = np.block([[hessian, -jac.T], [jac, np.zeros((2, 2))]])
         step = np.linalg.solve(kkt, -residual)
         theta, lam = theta + step[:n], lam + step[n:]
-    raise InvalidInputError(
-        f"no rest shape found reaching {target.tolist()} m (mount frame) in {NEWTON_STEPS} "
-        "Newton steps: the foot point may be too close to the clamp for the strip's length"
-    )
+    raise NotConvergedError(f"no chain reaching {target.tolist()} m in {NEWTON_STEPS} Newton "
+                            "steps")
 
 
 def gravity_torques(geometry: ChainGeometry, angles: np.ndarray, mass_per_length: float,

@@ -27,13 +27,17 @@ def test_two_pieces_reach_the_target_with_the_less_bent_of_both_elbows():
     np.testing.assert_allclose(least_bent_chain(geometry, target), best, atol=1e-10)
 
 
-def test_many_pieces_reach_the_target_and_bend_least():
+@pytest.mark.parametrize("length, target", [
+    (0.8, (0.517, 0.256)),  # the bundled lower spring's foot point, standing
+    (0.95, (0.70446, 0.07799)),  # a mount at the hips' height, the strip 1.35 times its chord
+])
+def test_many_pieces_reach_the_target_and_bend_least(length, target):
     """N = 10: the tip is at the target, and theta = J^T lambda (least sum theta^2 on it)."""
-    geometry = ChainGeometry.of(0.8, 10, "mid")
-    target = np.array([0.517, 0.256])  # the bundled lower spring's foot point, standing
+    geometry = ChainGeometry.of(length, 10, "mid")
+    target = np.array(target)
     theta = least_bent_chain(geometry, target)
     heading = np.concatenate([[0.0], np.cumsum(theta)])
-    lengths = np.diff(np.concatenate([[0.0], geometry.springs, [0.8]]))
+    lengths = np.diff(np.concatenate([[0.0], geometry.springs, [length]]))
     tip = (lengths[:, None] * np.column_stack([np.cos(heading), np.sin(heading)])).sum(axis=0)
     np.testing.assert_allclose(tip, target, atol=1e-12)
     # the stationarity: theta is a combination of the tip's two sensitivities (theta = J^T lam)
