@@ -18,11 +18,12 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from types import SimpleNamespace
 
 import numpy as np
 from scipy.optimize import minimize, nnls
 
-from ..errors import InvalidInputError, PinprbmError
+from ..errors import InvalidInputError, NotConvergedError, PinprbmError
 from ..lift.inputs import TrialInputs
 from ..statics.equilibrium import SolverOptions
 from .problem import DesignProblem, check_names
@@ -35,6 +36,14 @@ CHECK_STEP = 1e-4  # relative step of the gradient check's finite differences
 BINDING = 1e-4  # a limit's scaled margin below this binds it
 FEASIBLE = 1e-4  # scaled violation a design may keep and count as feasible
 SLSQP_ITERATIONS = 9  # SLSQP's status: the iteration limit was reached
+
+
+class _RefusedDesignError(Exception):
+    """A design the device cannot be (its rebuild or a frame refused), met in a line search."""
+
+    def __init__(self, p: np.ndarray, error: PinprbmError):
+        super().__init__(str(error))
+        self.p, self.error = p, error
 
 
 class InfeasibleDesignError(PinprbmError):
@@ -202,7 +211,10 @@ def optimize(problem: DesignProblem, progress: Callable[[str], None] | None = No
     scale = abs(first.objective) or 1.0
     history: list[dict] = []
 
+    accepted = []  # the iterates SLSQP accepted, oldest first
+
     def record(z):
+        accepted.append(np.array(z, dtype=float))
         judged = judge(lower + span * z)
         worst = max((-limit.margin for limit in judged.limits), default=0.0)
         history.append({"iteration": len(history), "evaluations": judge.evaluations,
@@ -212,24 +224,41 @@ def optimize(problem: DesignProblem, progress: Callable[[str], None] | None = No
             f"violation {max(worst, 0.0):.3g}, evaluations {judge.evaluations}, design "
             + ", ".join(f"{n}={v:.5g}" for n, v in zip(problem.names, judged.p, strict=True)))
 
+    def judged_at(z):
+        try:
+            return judge(lower + span * z)
+        except (InvalidInputError, NotConvergedError) as error:
+            raise _RefusedDesignError(lower + span * np.asarray(z), error) from None
+
     def objective(z):
-        judged = judge(lower + span * z)
+        judged = judged_at(z)
         return judged.objective / scale, judged.gradient * span / scale
 
     def margins(z):
-        return np.array([limit.margin for limit in judge(lower + span * z).limits])
+        return np.array([limit.margin for limit in judged_at(z).limits])
 
     def margin_gradients(z):
-        limits = judge(lower + span * z).limits
+        limits = judged_at(z).limits
         return np.array([-limit.gradient * span / abs(limit.limit) for limit in limits])
 
     z0 = (p0 - lower) / span
     record(z0)
     constraints = ([{"type": "ineq", "fun": margins, "jac": margin_gradients}]
                    if first.limits else [])
-    solution = minimize(objective, z0, jac=True, method="SLSQP", bounds=[(0.0, 1.0)] * p0.size,
-                        constraints=constraints, callback=record,
-                        options={"maxiter": problem.max_iterations, "ftol": problem.tolerance})
+    try:
+        solution = minimize(objective, z0, jac=True, method="SLSQP",
+                            bounds=[(0.0, 1.0)] * p0.size, constraints=constraints,
+                            callback=record, options={"maxiter": problem.max_iterations,
+                                                      "ftol": problem.tolerance})
+    except _RefusedDesignError as refused:  # a trial design the device cannot be: keep the last
+        # design SLSQP accepted
+        say(f"stopped: the line search tried {_design_text(problem.names, refused.p)}, which "
+            f"the device cannot be ({refused.error}); the last design accepted is kept")
+        solution = SimpleNamespace(
+            x=accepted[-1], status=None, nit=len(accepted) - 1, success=False,
+            message=f"stopped at iteration {len(accepted) - 1}: the line search tried a design "
+                    f"the device cannot be ({_design_text(problem.names, refused.p)}: "
+                    f"{refused.error}); narrow the bounds to designs it can be")
     z = np.clip(solution.x, 0.0, 1.0)
     last = judge(lower + span * z)
     violated = [limit for limit in last.limits if limit.margin < -FEASIBLE]

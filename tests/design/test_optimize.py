@@ -227,6 +227,25 @@ def test_a_design_the_device_refuses_names_the_parameter():
         Judge(problem, designs, tags)(np.array([-1.0]))
 
 
+def test_a_line_search_into_a_design_the_device_refuses_keeps_the_last_accepted(monkeypatch):
+    """A trial design the device cannot be stops the run at the last design SLSQP accepted.
+
+    (A strip that cannot reach the foot, say.) The message names the refused design.
+    """
+    true_call = Judge.__call__
+
+    def refusing(judge, p, *args, **kwargs):
+        if p[0] != judge.designs[0].initial[0]:  # anything but the initial design
+            raise InvalidInputError("the foot point is 0.724 m from the spring's clamp")
+        return true_call(judge, p, *args, **kwargs)
+
+    monkeypatch.setattr(Judge, "__call__", refusing)
+    result = optimize(problem_from(SMALL, "p.toml"), gradient_check=False)
+    assert not result.converged and result.final == pytest.approx(result.initial)
+    assert "the line search tried a design the device cannot be (upper_stiffness = " in \
+        result.message and "0.724 m from the spring's clamp" in result.message
+
+
 @pytest.mark.parametrize("strict", [False, True])
 def test_a_run_stopped_by_its_iteration_limit_says_so(tmp_path, capsys, strict):
     path = tmp_path / "problem.json"  # one iteration does not reach SMALL's optimum
