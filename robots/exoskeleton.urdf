@@ -97,7 +97,7 @@
     <axis xyz="1 0 0"/>
     <limit lower="-1" upper="1" effort="1000" velocity="10"/>
   </joint>
-  <gazebo reference="exo_left_lower_sideways">  <!-- study: 2 N m/deg -->
+  <gazebo reference="exo_left_lower_sideways">  <!-- 0.1 N m/deg (the study's model: 2; robots/README.md) -->
     <springStiffness>5.729577951</springStiffness>
     <springReference>0</springReference>
   </gazebo>
@@ -132,7 +132,7 @@
     <axis xyz="1 0 0"/>
     <limit lower="-1" upper="1" effort="1000" velocity="10"/>
   </joint>
-  <gazebo reference="exo_right_lower_sideways">  <!-- study: 2 N m/deg -->
+  <gazebo reference="exo_right_lower_sideways">  <!-- 0.1 N m/deg (the study's model: 2; robots/README.md) -->
     <springStiffness>5.729577951</springStiffness>
     <springReference>0</springReference>
   </gazebo>

@@ -20,6 +20,9 @@ from ._outputs import check_output_files, figure_png, pyplot
 from ._progress import terminal_progress
 
 NAME = "lift"
+#: pinprbm.exo.standing_fit.DEVICE_FITS, written out: the command line starts without
+#: Pinocchio (tests/commands/test_cli_lift.py keeps the two equal).
+DEVICE_FITS = ("auto", "trial", "none")
 HELP = "joint moments and L5/S1 loads of a lifting trial (default: the bundled stoop lift)"
 
 
@@ -29,7 +32,7 @@ def add_arguments(parser) -> None:
     add_device_arguments(parser)
     parser.add_argument("--no-exo", action="store_true", help="without the exoskeleton")
     parser.add_argument(
-        "--device-fit", choices=("auto", "trial", "none"), default="auto",
+        "--device-fit", choices=DEVICE_FITS, default="auto",  # standing_fit's, kept light
         help="how the device is fitted to the subject: trial, its foot mounts where its strips "
         "hang on the trial's first frame (the subject standing with it on); none, the fitting's "
         "points as they are; auto (default): trial for the bundled device, none for a device "
@@ -91,8 +94,8 @@ def check_outputs(args) -> None:
     if args.opensim_loads is not None and args.no_exo:
         raise InvalidInputError("--opensim-loads writes the exoskeleton's loads; drop --no-exo")
     if args.device_fit != "auto" and args.no_exo:
-        raise InvalidInputError(f"--device-fit {args.device_fit} fits the exoskeleton to the "
-                                "subject; drop --no-exo")
+        raise InvalidInputError(f"--device-fit {args.device_fit} says how the exoskeleton is "
+                                "fitted to the subject, but --no-exo leaves it out; drop one")
     if args.plates_with_device and args.no_exo:
         raise InvalidInputError(
             "--plates-with-device says the plates hold the device's weight, but --no-exo leaves "

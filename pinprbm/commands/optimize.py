@@ -23,7 +23,8 @@ def add_arguments(parser) -> None:
                         help="the design problem, a .toml or .json file (docs/optimize.md)")
     parser.add_argument("--out", type=Path, required=True, metavar="DIR",
                         help=f"folder of the results: design.urdf (for pinprbm lift "
-                        f"--exoskeleton) and its fitting, {REPORT}, {HISTORY}")
+                        f"--exoskeleton) and its fitting (one per trial for a device fitted "
+                        f"to each trial's subject), {REPORT}, {HISTORY}")
     parser.add_argument("--plot", action="store_true",
                         help=f"also {PLOT}: the L5/S1 curves before and after, and the "
                         "objective per iteration (needs matplotlib)")
@@ -37,15 +38,23 @@ def add_arguments(parser) -> None:
 
 def run(args) -> int:
     """Run ``pinprbm optimize``; return the exit status."""
-    from ..design.device import FITTING_NAME
     from ..design.optimize import optimize
     from ..design.problem import read_problem
-    from ..design.report import URDF_FILE, design_files, history_csv, plot, report, verify
+    from ..design.report import (
+        URDF_FILE,
+        design_files,
+        fitting_names,
+        history_csv,
+        plot,
+        report,
+        verify,
+    )
     from ..validation import json_safe
     from ._outputs import figure_png, pyplot
 
     problem = read_problem(args.problem)
-    names = [URDF_FILE, FITTING_NAME, REPORT, HISTORY] + [PLOT] * args.plot
+    names = [URDF_FILE, *dict.fromkeys(fitting_names(problem)), REPORT, HISTORY]
+    names += [PLOT] * args.plot
     out = check_output_folder("--out", args.out, names, problem_files(args.problem, problem),
                               create=True)
     plt = pyplot() if args.plot else None  # a missing matplotlib said before the work
@@ -80,6 +89,12 @@ def run(args) -> int:
           f"{result.seconds:.1f} s; "
           f"the lift with {out / 'design.urdf'} gives "
           f"{verification['objective_from_lift']:.6g}; written to {out}")
+    fittings = fitting_names(problem)
+    if len(set(fittings)) > 1:  # fitted to each trial's subject: a fitting per trial
+        print("pinprbm optimize: each trial's fitting (the device fitted to its subject): "
+              + "; ".join(f"{tag}: pinprbm lift --exoskeleton {out / URDF_FILE} --fitting "
+                          f"{out / name}" for tag, name in zip(result.tags, fittings,
+                                                                strict=True)))
     return STRICT_STATUS if args.strict and not result.converged else 0
 
 

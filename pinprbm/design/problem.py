@@ -50,10 +50,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..errors import InvalidInputError, NotFoundError
-from ..exo.standing_fit import DEVICE_FITS
+from ..exo.standing_fit import DEVICE_FITS, resolved_fit
 from ..mocap.bundled import STOOP_TRIALS
 from .objectives import FIBREGLASS_ALLOWABLE, OTHER_JOINTS, Limits, Objective
-from .space import KINDS, unknown_parameter
+from .space import KINDS, refuse_designed_mounts, unknown_parameter
 from .trial import STANDING_POSTURES
 
 TOP_KEYS = ("trials", "frames", "exoskeleton", "fitting", "device_fit", "objective", "parameters",
@@ -167,13 +167,16 @@ def problem_from(data: dict, source: str, folder: Path = Path(".")) -> DesignPro
     tolerance = _number(optimizer.get("tolerance", 1e-6), f"{source}: [optimizer] tolerance")
     if not tolerance > 0.0:
         raise InvalidInputError(f"{source}: [optimizer] tolerance must be > 0")
+    exoskeleton = _path(table.get("exoskeleton"), folder, f"{source}: exoskeleton")
+    fitting = _path(table.get("fitting"), folder, f"{source}: fitting")
+    device_fit = _device_fit(table.get("device_fit", "auto"), source)
+    if resolved_fit(device_fit, exoskeleton, fitting) == "trial":
+        refuse_designed_mounts(names, f"{source}: ")
     return DesignProblem(
         parameters=bounded, trials=trials, objective=objective,
         limits=_limits(table.get("constraints", {}), f"{source}: [constraints]"),
         frames=_frames(table.get("frames"), source),
-        exoskeleton=_path(table.get("exoskeleton"), folder, f"{source}: exoskeleton"),
-        fitting=_path(table.get("fitting"), folder, f"{source}: fitting"),
-        device_fit=_device_fit(table.get("device_fit", "auto"), source),
+        exoskeleton=exoskeleton, fitting=fitting, device_fit=device_fit,
         max_iterations=iterations, tolerance=tolerance, source=source)
 
 
@@ -187,9 +190,11 @@ def _table(value, where: str, known: tuple[str, ...]) -> dict:
 
 
 def _device_fit(value, source: str) -> str:
-    if value not in DEVICE_FITS:
+    try:
+        resolved_fit(value, None, None)  # the one check of the value
+    except (InvalidInputError, TypeError):
         raise InvalidInputError(f"{source}: device_fit must be one of {', '.join(DEVICE_FITS)}, "
-                                f"got {value!r}")
+                                f"got {value!r}") from None
     return value
 
 

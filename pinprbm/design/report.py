@@ -1,22 +1,24 @@
 """What ``pinprbm optimize`` writes: the design's files, its report, history and plot.
 
 :func:`verify` runs each trial through :func:`~pinprbm.lift.pipeline.run_lift` with the
-written URDF (``--exoskeleton``'s way) and computes the objective from the lift's own L5/S1
-curves, so the report shows that the file holds the design the optimiser judged. The written
-fitting holds the first trial's foot points (fitted to its subject); each other trial is run
-with the same URDF and its own.
+written URDF (``--exoskeleton``'s way) and its fitting, and computes the objective from the
+lift's own L5/S1 curves, so the report shows that the files hold the design the optimiser
+judged. A device fitted to each trial's subject has a fitting per trial
+(:func:`fitting_names`: the foot points differ).
 """
 
 from __future__ import annotations
 
 import csv
 import io
+import re
 import tempfile
 from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
 
+from ..exo.standing_fit import resolved_fit
 from ..lift.exoskeleton import TrialExoskeleton
 from ..lift.pipeline import run_lift
 from .device import FITTING_NAME, design_texts
@@ -26,24 +28,44 @@ from .space import KINDS
 URDF_FILE = "design.urdf"
 
 
-def design_files(problem, result, design=None) -> dict[str, str]:
-    """The final design's URDF and fitting texts, by file name, on `design`'s trial (the first)."""
-    urdf, fitting = design_texts(design or result.designs[0], result.final, problem.exoskeleton,
-                                 problem.fitting)
-    return {URDF_FILE: urdf, FITTING_NAME: fitting}
+def fitting_names(problem) -> list[str]:
+    """The file name of each trial's fitting, in the problem's order of trials.
+
+    The first trial's is ``exoskeleton_fitting.json`` (where ``--exoskeleton`` finds it). A
+    device fitted to each trial's subject has one per trial
+    (``exoskeleton_fitting_<index>_<trial>.json``); else they are all that first one.
+    """
+    if len(problem.trials) == 1 or resolved_fit(problem.device_fit, problem.exoskeleton,
+                                                problem.fitting) == "none":
+        return [FITTING_NAME] * len(problem.trials)
+    stem = Path(FITTING_NAME).stem
+    names = [FITTING_NAME]
+    for i, trial in enumerate(problem.trials[1:], start=1):
+        tag = trial if isinstance(trial, str) else Path(trial["c3d"]).stem
+        names.append(f"{stem}_{i}_{re.sub(r'[^A-Za-z0-9_.-]', '_', tag)}.json")
+    return names
+
+
+def design_files(problem, result) -> dict[str, str]:
+    """The final design's URDF and each trial's fitting texts, by file name."""
+    files = {}
+    for design, name in zip(result.designs, fitting_names(problem), strict=True):
+        urdf, fitting = design_texts(design, result.final, problem.exoskeleton, problem.fitting)
+        files.setdefault(URDF_FILE, urdf)
+        files.setdefault(name, fitting)
+    return files
 
 
 def verify(problem, result, files: dict[str, str]) -> dict:
     """The objective of the written design, from lifts run with its URDF (see the module doc)."""
     values = []
     with tempfile.TemporaryDirectory() as folder:
-        for k, (design, outputs) in enumerate(zip(result.designs, result.first.outputs,
-                                                  strict=True)):
-            texts = files if k == 0 else design_files(problem, result, design)
-            for name, text in texts.items():
-                Path(folder, name).write_text(text, encoding="utf-8")
-            device = TrialExoskeleton(design.subject.human,
-                                      exoskeleton=Path(folder, URDF_FILE))
+        for name, text in files.items():
+            Path(folder, name).write_text(text, encoding="utf-8")
+        for design, outputs, fitting in zip(result.designs, result.first.outputs,
+                                            fitting_names(problem), strict=True):
+            device = TrialExoskeleton(design.subject.human, exoskeleton=Path(folder, URDF_FILE),
+                                      fitting=Path(folder, fitting))
             lift = run_lift(design.inputs, device=device, kinematics=design.kinematics,
                             reduction=design.reduction)
             values.append(problem.objective.value(_lift_outputs(lift, design),

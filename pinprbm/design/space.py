@@ -307,4 +307,20 @@ def _one(values: set, name: str) -> float:
     return float(next(iter(values)))
 
 
-__all__ = ["GEOMETRIC", "KINDS", "STENCIL", "DesignSpace", "Kind", "space_of"]
+def refuse_designed_mounts(names, where: str = "") -> None:
+    """Refuse the foot mounts among `names` for a device fitted to its subject.
+
+    Raises:
+        InvalidInputError: Naming them and the way out (the fitting's points, not fitted).
+    """
+    mounts = [name for name in names if name in MOUNT_PARAMETERS]
+    if mounts:
+        verb = "designs" if len(mounts) == 1 else "design"
+        raise InvalidInputError(
+            f"{where}{', '.join(mounts)} {verb} the foot mounts, which the device's fit to the "
+            "subject sets (they go where its strips hang on the trial's first frame): design "
+            "them with the fitting's points as they are, device_fit = \"none\"")
+
+
+__all__ = ["GEOMETRIC", "KINDS", "MOUNT_PARAMETERS", "STENCIL", "DesignSpace", "Kind",
+           "refuse_designed_mounts", "space_of"]

@@ -41,13 +41,14 @@ from ..lift.extensors import extensor_force
 from ..lift.external_loads import frame_wrenches
 from ..lift.inverse_dynamics import LUMBAR_FLEXION
 from ..lift.pipeline import compute_kinematics, foot_shares, run_lift
+from ..lift.quality import FIT_TILT_LIMIT
 from ..spine import lumbar_flexion_angles, spine_loads
 from ..spine.sensitivity import compression_gradient
 from ..statics.constraints import StringConstraint
 from ..statics.equilibrium import SolverOptions
 from ..statics.kinematics import Point
 from .sensitivities import Rebuilt, frame_sensitivity
-from .space import MOUNT_PARAMETERS, STENCIL, DesignSpace, space_of
+from .space import STENCIL, DesignSpace, refuse_designed_mounts, space_of
 
 #: The standing postures the device is also solved in, for the standing limits.
 STANDING_POSTURES = {
@@ -163,9 +164,11 @@ class TrialDesign:
         exoskeleton, fitting: A device of one's own (default: the bundled one).
         device_fit: How the device is fitted to the subject
             (:data:`~pinprbm.exo.standing_fit.DEVICE_FITS`): with ``"trial"`` (``"auto"``'s
-            choice for the bundled device) its foot mounts are put where the given design's
-            strips hang on the trial's first frame, once: every design is then judged with
-            those mounts (:attr:`standing_fit`), as a lift of the written device runs it.
+            choice for the bundled device) its foot mounts are put where the device's strips
+            hang on the trial's first frame, once, the device as given (its own values, before
+            a problem's initial ones): every design is then judged with those mounts
+            (:attr:`standing_fit`), as a lift of the written device runs it. A trial that
+            starts far from upright, or the foot mounts among `names`, are refused.
         solver_options: The frames' solver settings (default: the trial's,
             :data:`~pinprbm.lift.exoskeleton.TRIAL_TOLERANCES`).
         standing: Also solve the device on the subject standing upright, in the postures of
@@ -200,14 +203,15 @@ class TrialDesign:
         #: or None: its fitting as given.
         self.standing_fit = None
         if resolved_fit(device_fit, exoskeleton, fitting) == "trial":
-            mounts = [name for name in names if name in MOUNT_PARAMETERS]
-            if mounts:
-                raise InvalidInputError(
-                    f"{', '.join(mounts)} design the foot mounts, which the device's fit to the "
-                    "subject sets (they go where its strips hang on the trial's first frame): "
-                    "design them with the fitting's points as they are, device_fit = \"none\"")
+            refuse_designed_mounts(names)
             self.standing_fit = fit_to_standing(human, self.kinematics.q[0], self._options,
                                                 exoskeleton, fitting)
+            if self.standing_fit.tilt_deg > FIT_TILT_LIMIT:
+                raise InvalidInputError(
+                    f"{inputs.trial.source} starts {self.standing_fit.tilt_deg:.0f} deg from "
+                    f"upright (limit {FIT_TILT_LIMIT:g} deg): the device would be fitted to the "
+                    "subject in that posture, not standing; give a trial that starts standing, "
+                    "or the fitting's points as they are, device_fit = \"none\"")
             self._fitting = self.standing_fit.fitting
         self._builds: OrderedDict[tuple, _Build] = OrderedDict()  # by geometry, newest last
         self._current: _Build | None = None

@@ -421,7 +421,8 @@ def urdf_text(choice: Discretisation | None = None) -> str:
                         axis=(1.0, 0.0, 0.0),
                         limit=p["revolute_limit"])
         lines += _spring(joint, p["lower_sideways_stiffness_nm_per_deg"] / DEG,
-                         "study: 2 N m/deg")
+                         f"{p['lower_sideways_stiffness_nm_per_deg']:g} N m/deg (the study's "
+                         "model: 2; robots/README.md)")
         lines += _link(hinge, _cylinder_visual((0.0, 0.0, 0.0), (0.0, math.pi / 2, 0.0),
                                                0.012, 0.04))
         mount = f"exo_{s}_lower_spring_mount"

@@ -24,9 +24,9 @@ import pinocchio as pin
 from ..body.human import HumanModel
 from ..body.postures import posture
 from ..errors import InvalidInputError, NotConvergedError
-from .assembly import Assembly, ExoskeletonOptions
+from .assembly import Assembly, ExoskeletonOptions, fitting_path
 from .equilibrium import ExoskeletonSolver
-from .fitting import Fitting
+from .fitting import Fitting, read_fitting
 
 #: How the lift fits the device to its wearer (:class:`~pinprbm.lift.exoskeleton.TrialExoskeleton`):
 #: ``"trial"``, its foot mounts where its strips hang on the trial's first frame (the subject
@@ -37,6 +37,11 @@ DEVICE_FITS = ("auto", "trial", "none")
 
 def resolved_fit(device_fit: str, exoskeleton, fitting) -> str:
     """``"trial"`` or ``"none"``: `device_fit` with ``"auto"`` decided (:data:`DEVICE_FITS`).
+
+    Args:
+        device_fit: One of :data:`DEVICE_FITS`.
+        exoskeleton: The device's own URDF, or None: the bundled device.
+        fitting: Its own fitting, or None.
 
     Raises:
         InvalidInputError: Not one of :data:`DEVICE_FITS`.
@@ -65,7 +70,7 @@ class StandingFit:
     fitting: Fitting
     points: dict[str, np.ndarray]
     shifts: dict[str, np.ndarray]
-    tilt_deg: float = 0.0
+    tilt_deg: float
 
     def describe(self) -> str:
         """The mounts' shifts, one clause each (``left_foot 67 mm``)."""
@@ -99,7 +104,8 @@ def fit_to_standing(human: HumanModel, q_human: np.ndarray,
         InvalidInputError: The device has no held tips to fit, or does not come to rest with
             them free on this posture.
     """
-    given = Assembly(human, options, exoskeleton, fitting).fitting
+    given = (fitting if isinstance(fitting, Fitting)
+             else read_fitting(fitting_path(exoskeleton, fitting)))
     if not given.held_tips:
         raise InvalidInputError(
             f"the device of {given.source} holds no spring tip at the wearer (its fitting's "
@@ -132,6 +138,11 @@ def fit_to_standing(human: HumanModel, q_human: np.ndarray,
 
 def upright_tilt_deg(human: HumanModel, frame: str, q_human: np.ndarray) -> float:
     """The angle [deg] between `frame`'s upward axis at `q_human` and the vertical.
+
+    Args:
+        human: The human model.
+        frame: One of its frames (the segment the device is worn on).
+        q_human: The posture.
 
     Its upward axis is the one vertical in the human model's neutral standing posture.
     """

@@ -60,8 +60,8 @@ class TrialExoskeleton:
             :data:`~pinprbm.exo.standing_fit.DEVICE_FITS` (see the module doc).
 
     Attributes:
-        assembly: The human with the exoskeleton (fitted to the trial's first frame, with
-            ``device_fit`` ``"trial"``, once that frame is solved).
+        assembly: The human with the exoskeleton (with ``device_fit`` ``"trial"``, fitted to
+            the trial's first frame before that frame is solved).
         standing_fit: The fit to the wearer of the trial being run
             (:class:`~pinprbm.exo.standing_fit.StandingFit`), or None: the fitting as given.
         results: Equilibrium of each frame of the trial being run so far (None where it

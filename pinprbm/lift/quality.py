@@ -325,17 +325,25 @@ def report_json(frames: int, converged: int, box_mass: float | None, box_source:
 #: A device fitted to its wearer on a posture whose pelvis is turned further than this from
 #: upright was fitted in a stoop, not standing [deg] (stoop1's first frame: 4.6 deg).
 FIT_TILT_LIMIT = 15.0
+#: A foot mount moved further than this to fit the wearer is beyond what a bar's clamp
+#: adjusts: the device does not fit the subject as designed [mm] (stoop1 74 mm, stoop3 84 mm).
+FIT_SHIFT_LIMIT = 100.0
 
 
-def fit_check(fit) -> Check:
-    """The posture the device was fitted to the subject in is upright (a failed check if not).
+def fit_checks(fit) -> list[Check]:
+    """The device's fit to the subject: upright (a check), within a bar's reach (a warning).
 
     Args:
         fit: The fit (:class:`~pinprbm.exo.standing_fit.StandingFit`).
     """
-    return Check("exo_fit_upright", fit.tilt_deg, FIT_TILT_LIMIT, "deg",
-                 "tilt from upright of the segment the exoskeleton is worn on, in the posture "
-                 "it was fitted to the subject in (the trial's first frame)")
+    name, shift = max(((n, float(np.linalg.norm(s))) for n, s in fit.shifts.items()),
+                      key=lambda item: item[1])
+    return [Check("exo_fit_upright", fit.tilt_deg, FIT_TILT_LIMIT, "deg",
+                  "tilt from upright of the segment the exoskeleton is worn on, in the posture "
+                  "it was fitted to the subject in (the trial's first frame)"),
+            Check("exo_fit_shift", 1e3 * shift, FIT_SHIFT_LIMIT, "mm",
+                  f"largest move of a mount to fit the exoskeleton to the subject ({name})",
+                  warning=True)]
 
 
 def trial_checks(inputs, without, with_device=None, fit=None) -> list[Check]:
@@ -368,7 +376,7 @@ def trial_checks(inputs, without, with_device=None, fit=None) -> list[Check]:
         if not device.converged.any() or np.isfinite(device.largest_joint_angle_deg).any():
             checks.append(exoskeleton_joint_check(with_device))  # a device with PRBM beams
         if fit is not None:
-            checks.append(fit_check(fit))
+            checks += fit_checks(fit)
         checks += standing_checks(with_device, inputs.subject.human.model)
         checks.append(joint_rise_check(without, with_device))
     return checks

@@ -155,8 +155,8 @@ def test_duplicated_force_row_exits_2_and_writes_nothing(tmp_path, capsys, bundl
      (["--max-gap", "-3"], "--max-gap must be 0 or more"),
      (["--plates-with-device"], "--plates-with-device says the plates hold the device's weight, "
       "but --no-exo leaves the device out"),
-     (["--device-fit", "trial"], "--device-fit trial fits the exoskeleton to the subject; drop "
-      "--no-exo")],
+     (["--device-fit", "none"], "--device-fit none says how the exoskeleton is fitted to the "
+      "subject, but --no-exo leaves it out; drop one")],
 )
 def test_bad_options_are_refused_before_the_run(tmp_path, capsys, monkeypatch, extra, words):
     """Bad option values (negative numbers in any notation too) exit 2 with one line, no output."""
@@ -473,3 +473,11 @@ def test_no_residual_reduction_is_the_raw_path_the_default_reports_before_and_af
     assert without["before_Nm"] == pytest.approx(float(peak), abs=0.05)
     assert f"raw {float(peak):.1f} -> reduced" in text
     assert len(entry["segments"]) == 16
+
+
+def test_the_device_fit_choices_are_the_librarys():
+    """--device-fit offers the fits TrialExoskeleton knows, no more and no fewer."""
+    from pinprbm.commands import lift
+    from pinprbm.exo.standing_fit import DEVICE_FITS
+
+    assert lift.DEVICE_FITS == DEVICE_FITS

@@ -160,6 +160,11 @@ def test_the_device_fit_is_said_and_reported_with_the_mounts_points(run):
         assert f"{name} {entry['shift_mm']:.0f} mm" in summary
         assert np.linalg.norm(entry["shift_m"]) * 1e3 == pytest.approx(entry["shift_mm"])
     assert "foot mounts moved to where its strips hang on the trial's first frame" in summary
+    checks = {c["name"]: c for c in report["checks"]}
+    assert checks["exo_fit_upright"]["value"] == pytest.approx(report["device_fit"]["tilt_deg"])
+    assert checks["exo_fit_upright"]["passed"]
+    largest = max(entry["shift_mm"] for entry in fit.values())
+    assert checks["exo_fit_shift"]["value"] == pytest.approx(largest)
     assert re.search(r"L5/S1 on the subject standing.*; frame \d+: frontal [\d.]+, sagittal "
                      r"[\d.]+, transverse [\d.]+ N m\)", summary)
     for foot in ("left_foot", "right_foot"):  # nothing at the feet in the fitting's posture

@@ -107,9 +107,30 @@ def test_the_command_writes_the_design_whole(tmp_path, capsys):
         assert fitted[tip["name"]]["shift_mm"] > 10.0
 
 
+def test_each_trial_of_a_fitted_device_is_written_and_verified_with_its_own_mounts(tmp_path,
+                                                                                   capsys):
+    """Two trials, the device fitted to each subject: a fitting per trial, each the lift's."""
+    path = tmp_path / "problem.json"
+    path.write_text(json.dumps({**SMALL, "trials": ["stoop1", "stoop2"], "frames": [100, 102],
+                                "optimizer": {"max_iterations": 2}}))
+    out = tmp_path / "result"
+    assert main(["optimize", str(path), "--out", str(out), "--no-gradient-check"]) == 0
+    report = json.loads((out / "report.json").read_text())
+    assert report["verification"]["relative_difference"] < 1e-3
+    first = json.loads((out / "exoskeleton_fitting.json").read_text())["held_tips"]
+    second = json.loads((out / "exoskeleton_fitting_1_stoop2.json").read_text())["held_tips"]
+    for tip, other in zip(first, second, strict=True):
+        assert tip["point_m"] == pytest.approx(
+            report["device_fit"]["stoop1"]["held_tips"][tip["name"]]["point_m"], abs=1e-12)
+        assert other["point_m"] == pytest.approx(
+            report["device_fit"]["stoop2"]["held_tips"][tip["name"]]["point_m"], abs=1e-12)
+        assert np.linalg.norm(np.subtract(tip["point_m"], other["point_m"])) > 5e-3  # [m]
+    assert "exoskeleton_fitting_1_stoop2.json" in capsys.readouterr().out
+
+
 def test_foot_mounts_are_not_designed_on_a_fitted_device(stoop1):
     """The fit sets the foot mounts: designing them too is refused, naming the way out."""
-    with pytest.raises(InvalidInputError, match='foot_mount_x design the foot mounts, which '
+    with pytest.raises(InvalidInputError, match='foot_mount_x designs the foot mounts, which '
                        '.*device_fit = "none"'):
         TrialDesign(stoop1, ("foot_mount_x", "lower_stiffness"), (100, 101))
     design = TrialDesign(stoop1, ("foot_mount_x",), (100, 101), device_fit="none")

@@ -77,6 +77,9 @@ def test_reversed_bounds_are_refused():
     ({"constraints": {"standing_moment_nm": 0}}, "standing_moment_nm must be > 0"),
     ({"constraints": {"standing_posture": "static"}}, "standing_posture must be one of.*trial"),
     ({"device_fit": "standing"}, "p.toml: device_fit must be one of auto, trial, none"),
+    ({"parameters": [{"name": "foot_mount_y", "lower": 0.2, "upper": 0.3}]},
+     'p.toml: foot_mount_y designs the foot mounts, which the device.s fit to the subject sets'
+     '.*device_fit = "none"'),
 ])
 def test_bad_problems_are_refused(part, message):
     with pytest.raises(InvalidInputError, match=message):

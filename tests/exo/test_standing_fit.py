@@ -10,7 +10,7 @@ from pinprbm.exo.fitting import read_fitting
 from pinprbm.exo.standing import standing_loads
 from pinprbm.exo.standing_fit import fit_to_standing
 from pinprbm.lift.exoskeleton import TrialExoskeleton
-from pinprbm.lift.quality import fit_check, standing_checks
+from pinprbm.lift.quality import fit_checks, standing_checks
 from tests.exo.test_standing import _rest_shifted
 from tests.lift.test_load_path import _standing_run
 
@@ -96,7 +96,7 @@ def test_a_device_fitted_in_a_stoop_fails_the_upright_check(human):
     """
     stooped = fit_to_standing(human, posture(human, "stoop"))
     assert stooped.tilt_deg > 45.0
-    assert fit_check(stooped).failed
+    assert fit_checks(stooped)[0].failed
     upright = fit_to_standing(human, posture(human, "standing"))
     assert upright.tilt_deg == pytest.approx(0.0, abs=1e-6)
-    assert fit_check(upright).passed
+    assert fit_checks(upright)[0].passed

@@ -180,3 +180,17 @@ def test_the_pads_force_along_the_skin_is_told_with_its_direction():
     forces = InterfaceForces("pelvis", "middle_pelvis", np.array([1.0]), np.array([20.0]),
                              np.array([20.0]), {})
     assert "(its Y part 20 N up the back)" in _forces_line(forces)
+
+
+def test_the_standing_moment_is_told_by_its_planes(human):
+    """A pure 5 N m couple about world X (forward) on the pelvis: all of it frontal."""
+    q = posture(human, "standing")
+    couple = {"pelvis": np.array([0.0, 0.0, 0.0, 5.0, 0.0, 0.0])}
+    frame = DeviceFrame(wrenches=couple, points={"pelvis": np.zeros(3)},
+                        segments={"pelvis": "middle_pelvis"}, masses={CARRIED: 0.0},
+                        mass_centres={CARRIED: np.zeros(3)})
+    run = SimpleNamespace(device=DeviceTrajectory.from_frames([frame, frame]),
+                          q=np.array([q, q]))
+    _, moment = standing_checks(run, human.model)
+    assert moment.value == pytest.approx(5.0)
+    assert "frontal 5.0, sagittal 0.0, transverse 0.0 N m" in moment.what
