@@ -38,7 +38,7 @@ def add_arguments(parser) -> None:
 
 def run(args) -> int:
     """Run ``pinprbm optimize``; return the exit status."""
-    from ..design.optimize import optimize
+    from ..design.optimize import BRANCH_TOLERANCE, optimize
     from ..design.problem import read_problem
     from ..design.report import (
         URDF_FILE,
@@ -89,6 +89,11 @@ def run(args) -> int:
           f"{result.seconds:.1f} s; "
           f"the lift with {out / 'design.urdf'} gives "
           f"{verification['objective_from_lift']:.6g}; written to {out}")
+    if verification["relative_difference"] > BRANCH_TOLERANCE:
+        print(f"pinprbm optimize: warning: the lift with {out / URDF_FILE} gives "
+              f"{verification['objective_from_lift']:.6g}, not the optimiser's {final:.6g} "
+              f"({100 * verification['relative_difference']:.2g} %): the written design is "
+              "not the one judged", file=sys.stderr)
     fittings = fitting_names(problem)
     if len(set(fittings)) > 1:  # fitted to each trial's subject: a fitting per trial
         print("pinprbm optimize: each trial's fitting (the device fitted to its subject): "

@@ -36,6 +36,9 @@ CHECK_STEP = 1e-4  # relative step of the gradient check's finite differences
 BINDING = 1e-4  # a limit's scaled margin below this binds it
 FEASIBLE = 1e-4  # scaled violation a design may keep and count as feasible
 SLSQP_ITERATIONS = 9  # SLSQP's status: the iteration limit was reached
+#: The final design's objective solved from the optimiser's last designs and afresh through
+#: the trial agree to this, relatively, on a device with one equilibrium per frame.
+BRANCH_TOLERANCE = 1e-4
 
 
 class _RefusedDesignError(Exception):
@@ -260,7 +263,14 @@ def optimize(problem: DesignProblem, progress: Callable[[str], None] | None = No
                     f"the device cannot be ({_design_text(problem.names, refused.p)}: "
                     f"{refused.error}); narrow the bounds to designs it can be")
     z = np.clip(solution.x, 0.0, 1.0)
-    last = judge(lower + span * z)
+    followed = judge(lower + span * z).objective  # the optimiser's, each frame from its last
+    last = judge(lower + span * z, warm=False)  # each frame from the trial's last, as a lift
+    objectives = {"initial": first.objective, "final": last.objective}
+    if abs(followed - last.objective) > BRANCH_TOLERANCE * max(abs(last.objective), 1.0):
+        objectives["final_followed"] = followed
+        say(f"the optimiser's last solves of the final design gave {followed:.6g}, a fresh "
+            f"solve through the trial {last.objective:.6g}: the device has more than one "
+            "equilibrium on some frames, and the figures are the fresh solve's (the lift's)")
     violated = [limit for limit in last.limits if limit.margin < -FEASIBLE]
     if violated:
         stopped = (f"the optimiser stopped after its {problem.max_iterations} iterations "
@@ -277,8 +287,7 @@ def optimize(problem: DesignProblem, progress: Callable[[str], None] | None = No
     limits, bounds = _binding(problem, last, z, span, scale)
     return DesignResult(
         names=problem.names, initial=p0, final=last.p,
-        objective={"initial": first.objective, "final": last.objective},
-        evaluations=judge.evaluations, iterations=int(solution.nit),
+        objective=objectives, evaluations=judge.evaluations, iterations=int(solution.nit),
         message=str(solution.message), converged=bool(solution.success), history=history,
         limits=limits, bounds=bounds,
         gradient_check=check, first=first, last=last, seconds=time.perf_counter() - start,

@@ -128,6 +128,27 @@ def test_each_trial_of_a_fitted_device_is_written_and_verified_with_its_own_moun
     assert "exoskeleton_fitting_1_stoop2.json" in capsys.readouterr().out
 
 
+def test_the_final_design_is_judged_afresh_through_the_trial(monkeypatch):
+    """The final design's figures are a fresh solve's through the trial, as the lift's.
+
+    Where the optimiser's warm solves differ from it (a device with two equilibria on a
+    frame), theirs is kept beside.
+    """
+    true_call = Judge.__call__
+
+    def two_branches(judge, p, warm=True):
+        judged = true_call(judge, p, warm)
+        if warm and p[0] != judge.designs[0].initial[0]:  # the branch the optimiser followed
+            judged = dataclasses.replace(judged, objective=judged.objective + 5.0)
+        return judged
+
+    monkeypatch.setattr(Judge, "__call__", two_branches)
+    result = optimize(problem_from({**SMALL, "optimizer": {"max_iterations": 2}}, "p.toml"),
+                      gradient_check=False)
+    followed, fresh = result.objective["final_followed"], result.objective["final"]
+    assert followed - fresh == pytest.approx(5.0, abs=1e-3)  # the solves' tolerances
+
+
 def test_foot_mounts_are_not_designed_on_a_fitted_device(stoop1):
     """The fit sets the foot mounts: designing them too is refused, naming the way out."""
     with pytest.raises(InvalidInputError, match='foot_mount_x designs the foot mounts, which '
