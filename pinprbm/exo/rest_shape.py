@@ -55,7 +55,9 @@ def least_bent_chain(geometry: ChainGeometry, target) -> np.ndarray:
     Newton's method on the conditions of min ``1/2 sum theta^2`` subject to tip = target,
     along a continuation of the target: from the tip of the arc of constant curvature whose
     chord points at the target (which puts the shape on the branch that bends toward the
-    target without an S) to the target, in :data:`CONTINUATION_STEPS` steps.
+    target without an S) to the target, in :data:`CONTINUATION_STEPS` steps; if that start
+    loses its way, from the tip of the arc as long as the strip whose chord is as long as the
+    target's distance (:func:`_arc_bend`).
 
     Raises:
         InvalidInputError: The target is out of the strip's reach (as far as its length), or
@@ -69,18 +71,37 @@ def least_bent_chain(geometry: ChainGeometry, target) -> np.ndarray:
             "the distance (mount or foot bar) or lengthen the strip"
         )
     n = geometry.springs.size
-    theta = np.full(n, 2.0 * np.arctan2(target[1], target[0]) / n)
-    start, lam = _frames(geometry, theta)[3], np.zeros(2)
-    try:
-        for t in np.linspace(0.0, 1.0, CONTINUATION_STEPS + 1):
-            theta, lam = _newton(geometry, (1.0 - t) * start + t * target, theta, lam)
-    except NotConvergedError:
-        raise InvalidInputError(
-            f"no rest shape found reaching {target.tolist()} m (mount frame) from the clamp "
-            f"along a {geometry.length:g} m strip: Newton's method lost its way at "
-            f"{100 * t:.0f} % of the continuation; move the mount or the foot point, or change "
-            "the strip's length") from None
-    return theta
+    bend = 2.0 * np.arctan2(target[1], target[0])  # the arc whose chord points at the target
+    for total in (bend, np.copysign(_arc_bend(geometry.length, np.linalg.norm(target)), bend)):
+        theta = np.full(n, total / n)
+        start, lam = _frames(geometry, theta)[3], np.zeros(2)
+        try:
+            for t in np.linspace(0.0, 1.0, CONTINUATION_STEPS + 1):
+                theta, lam = _newton(geometry, (1.0 - t) * start + t * target, theta, lam)
+            return theta
+        except NotConvergedError:
+            continue  # the next start
+    raise InvalidInputError(
+        f"no rest shape found reaching {target.tolist()} m (mount frame) from the clamp along "
+        f"a {geometry.length:g} m strip: Newton's method lost its way from both starts; move "
+        "the mount or the foot point, or change the strip's length")
+
+
+def _arc_bend(length: float, chord: float) -> float:
+    """The turn [rad] of a circular arc of `length` whose chord is `chord` [m] (bisection).
+
+    The second start of :func:`least_bent_chain`: where the target lies nearly along the clamp's
+    tangent, the arc whose chord points at it is almost straight, where the chain's tip cannot
+    be pulled in (its Jacobian is singular along the strip), and Newton's method loses its way.
+    """
+    low, high = 0.0, 2.0 * np.pi  # chord(turn) = length sin(turn / 2) / (turn / 2) falls
+    for _ in range(60):
+        turn = 0.5 * (low + high)
+        if length * np.sinc(turn / (2.0 * np.pi)) > chord:
+            low = turn
+        else:
+            high = turn
+    return 0.5 * (low + high)
 
 
 def _newton(geometry: ChainGeometry, target: np.ndarray, theta: np.ndarray, lam: np.ndarray):

@@ -30,6 +30,7 @@ def test_two_pieces_reach_the_target_with_the_less_bent_of_both_elbows():
 @pytest.mark.parametrize("length, target", [
     (0.8, (0.517, 0.256)),  # the bundled lower spring's foot point, standing
     (0.95, (0.70446, 0.07799)),  # a mount at the hips' height, the strip 1.35 times its chord
+    (0.8, (0.51694, 0.02774)),  # nearly along the clamp's tangent: the second start's
 ])
 def test_many_pieces_reach_the_target_and_bend_least(length, target):
     """N = 10: the tip is at the target, and theta = J^T lambda (least sum theta^2 on it)."""
