@@ -230,8 +230,13 @@ def optimize(problem: DesignProblem, progress: Callable[[str], None] | None = No
     def judged_at(z):
         try:
             return judge(lower + span * z)
-        except (InvalidInputError, NotConvergedError) as error:
+        except InvalidInputError as error:  # it names the design (Judge)
             raise _RefusedDesignError(lower + span * np.asarray(z), error) from None
+        except NotConvergedError as error:
+            p = lower + span * np.asarray(z)
+            raise _RefusedDesignError(p, InvalidInputError(
+                f"{problem.source}: at the design {_design_text(problem.names, p)}: {error}")
+            ) from None
 
     def objective(z):
         judged = judged_at(z)
@@ -255,13 +260,13 @@ def optimize(problem: DesignProblem, progress: Callable[[str], None] | None = No
                                                       "ftol": problem.tolerance})
     except _RefusedDesignError as refused:  # a trial design the device cannot be: keep the last
         # design SLSQP accepted
-        say(f"stopped: the line search tried {_design_text(problem.names, refused.p)}, which "
-            f"the device cannot be ({refused.error}); the last design accepted is kept")
+        say(f"stopped: the line search tried a design the device cannot be ({refused.error}); "
+            "the last design accepted is kept")
         solution = SimpleNamespace(
             x=accepted[-1], status=None, nit=len(accepted) - 1, success=False,
             message=f"stopped at iteration {len(accepted) - 1}: the line search tried a design "
-                    f"the device cannot be ({_design_text(problem.names, refused.p)}: "
-                    f"{refused.error}); narrow the bounds to designs it can be")
+                    f"the device cannot be ({refused.error}); narrow the bounds to designs it "
+                    "can be")
     z = np.clip(solution.x, 0.0, 1.0)
     followed = judge(lower + span * z).objective  # the optimiser's, each frame from its last
     last = judge(lower + span * z, warm=False)  # each frame from the trial's last, as a lift

@@ -278,14 +278,17 @@ def test_a_line_search_into_a_design_the_device_refuses_keeps_the_last_accepted(
 
     def refusing(judge, p, *args, **kwargs):
         if p[0] != judge.designs[0].initial[0]:  # anything but the initial design
-            raise InvalidInputError("the foot point is 0.724 m from the spring's clamp")
+            raise InvalidInputError(f"p.toml: at the design upper_stiffness = {p[0]:g}: the "
+                                    "foot point is 0.724 m from the spring's clamp")  # as Judge
         return true_call(judge, p, *args, **kwargs)
 
     monkeypatch.setattr(Judge, "__call__", refusing)
     result = optimize(problem_from(SMALL, "p.toml"), gradient_check=False)
     assert not result.converged and result.final == pytest.approx(result.initial)
-    assert "the line search tried a design the device cannot be (upper_stiffness = " in \
-        result.message and "0.724 m from the spring's clamp" in result.message
+    assert "the line search tried a design the device cannot be (p.toml: at the design " \
+        "upper_stiffness = " in result.message
+    assert result.message.count("upper_stiffness = ") == 1  # named once
+    assert "0.724 m from the spring's clamp" in result.message
 
 
 @pytest.mark.parametrize("strict", [False, True])
