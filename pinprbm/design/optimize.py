@@ -215,6 +215,7 @@ def optimize(problem: DesignProblem, progress: Callable[[str], None] | None = No
     history: list[dict] = []
 
     accepted = []  # the iterates SLSQP accepted, oldest first
+    best = []  # (objective, iteration, z) of the best accepted iterate that keeps every limit
 
     def record(z):
         accepted.append(np.array(z, dtype=float))
@@ -223,6 +224,8 @@ def optimize(problem: DesignProblem, progress: Callable[[str], None] | None = No
         history.append({"iteration": len(history), "evaluations": judge.evaluations,
                         "objective": judged.objective, "largest_violation": max(worst, 0.0),
                         **dict(zip(problem.names, judged.p.tolist(), strict=True))})
+        if worst <= FEASIBLE and (not best or judged.objective < best[0][0]):
+            best[:] = [(judged.objective, len(history) - 1, accepted[-1])]
         say(f"iteration {len(history) - 1}: objective {judged.objective:.6g}, largest "
             f"violation {max(worst, 0.0):.3g}, evaluations {judge.evaluations}, design "
             + ", ".join(f"{n}={v:.5g}" for n, v in zip(problem.names, judged.p, strict=True)))
@@ -269,6 +272,18 @@ def optimize(problem: DesignProblem, progress: Callable[[str], None] | None = No
                     "can be")
     z = np.clip(solution.x, 0.0, 1.0)
     followed = judge(lower + span * z).objective  # the optimiser's, each frame from its last
+    breaks = any(limit.margin < -FEASIBLE for limit in judge(lower + span * z).limits)
+    if best and (breaks or best[0][0] < followed - 1e-6 * max(abs(followed), 1.0)):
+        value, iteration, z = best[0]  # SLSQP passed a better design that kept every limit
+        ended = "a design that breaks a limit" if breaks else f"a worse design ({followed:.6g})"
+        say(f"SLSQP ended at {ended}; the result is the best design it passed that keeps every "
+            f"limit, iteration {iteration}'s ({value:.6g})")
+        solution = SimpleNamespace(
+            x=z, status=None, nit=solution.nit, success=False,
+            message=f"{solution.message}, at {ended}: the result is iteration {iteration}'s, the "
+                    "best design it passed that keeps every limit (not a converged optimum: "
+                    "starting a problem from it with initial values may go further)")
+        followed = value
     last = judge(lower + span * z, warm=False)  # each frame from the trial's last, as a lift
     objectives = {"initial": first.objective, "final": last.objective}
     if abs(followed - last.objective) > BRANCH_TOLERANCE * max(abs(last.objective), 1.0):

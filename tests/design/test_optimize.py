@@ -149,6 +149,30 @@ def test_the_final_design_is_judged_afresh_through_the_trial(monkeypatch):
     assert followed - fresh == pytest.approx(5.0, abs=1e-3)  # the solves' tolerances
 
 
+def test_the_result_is_the_best_design_passed_that_keeps_every_limit(monkeypatch):
+    """The result is the best accepted iterate that keeps every limit, and says so.
+
+    SLSQP can end worse than a design it passed (at a kink, or with two equilibria).
+    """
+    true_call = Judge.__call__
+    calls = []
+
+    def worsening(judge, p, warm=True):
+        judged = true_call(judge, p, warm)
+        calls.append(p.copy())
+        if len(calls) > 6 and warm:  # from then on every design the optimiser sees is worse
+            judged = dataclasses.replace(judged, objective=judged.objective + 100.0)
+        return judged
+
+    monkeypatch.setattr(Judge, "__call__", worsening)
+    result = optimize(problem_from({**SMALL, "optimizer": {"max_iterations": 6}}, "p.toml"),
+                      gradient_check=False)
+    assert not result.converged and "the best design it passed that keeps every limit" in \
+        result.message
+    passed = [row["objective"] for row in result.history]
+    assert result.objective["final"] == pytest.approx(min(passed), abs=1e-3)
+
+
 def test_foot_mounts_are_not_designed_on_a_fitted_device(stoop1):
     """The fit sets the foot mounts: designing them too is refused, naming the way out."""
     with pytest.raises(InvalidInputError, match='foot_mount_x designs the foot mounts, which '
