@@ -273,7 +273,7 @@ def optimize(problem: DesignProblem, progress: Callable[[str], None] | None = No
     z = np.clip(solution.x, 0.0, 1.0)
     followed = judge(lower + span * z).objective  # the optimiser's, each frame from its last
     breaks = any(limit.margin < -FEASIBLE for limit in judge(lower + span * z).limits)
-    if best and (breaks or best[0][0] < followed - 1e-6 * max(abs(followed), 1.0)):
+    if best and (breaks or best[0][0] < followed - BRANCH_TOLERANCE * max(abs(followed), 1.0)):
         value, iteration, z = best[0]  # SLSQP passed a better design that kept every limit
         ended = "a design that breaks a limit" if breaks else f"a worse design ({followed:.6g})"
         say(f"SLSQP ended at {ended}; the result is the best design it passed that keeps every "
