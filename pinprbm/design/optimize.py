@@ -44,9 +44,9 @@ BRANCH_TOLERANCE = 1e-4
 class _RefusedDesignError(Exception):
     """A design the device cannot be (its rebuild or a frame refused), met in a line search."""
 
-    def __init__(self, p: np.ndarray, error: PinprbmError):
+    def __init__(self, error: PinprbmError):
         super().__init__(str(error))
-        self.p, self.error = p, error
+        self.error = error
 
 
 class InfeasibleDesignError(PinprbmError):
@@ -234,10 +234,10 @@ def optimize(problem: DesignProblem, progress: Callable[[str], None] | None = No
         try:
             return judge(lower + span * z)
         except InvalidInputError as error:  # it names the design (Judge)
-            raise _RefusedDesignError(lower + span * np.asarray(z), error) from None
+            raise _RefusedDesignError(error) from None
         except NotConvergedError as error:
             p = lower + span * np.asarray(z)
-            raise _RefusedDesignError(p, InvalidInputError(
+            raise _RefusedDesignError(InvalidInputError(
                 f"{problem.source}: at the design {_design_text(problem.names, p)}: {error}")
             ) from None
 
@@ -271,8 +271,9 @@ def optimize(problem: DesignProblem, progress: Callable[[str], None] | None = No
                     f"the device cannot be ({refused.error}); narrow the bounds to designs it "
                     "can be")
     z = np.clip(solution.x, 0.0, 1.0)
-    followed = judge(lower + span * z).objective  # the optimiser's, each frame from its last
-    breaks = any(limit.margin < -FEASIBLE for limit in judge(lower + span * z).limits)
+    ended_at = judge(lower + span * z)  # the optimiser's, each frame from its last
+    followed = ended_at.objective
+    breaks = any(limit.margin < -FEASIBLE for limit in ended_at.limits)
     if best and (breaks or best[0][0] < followed - BRANCH_TOLERANCE * max(abs(followed), 1.0)):
         value, iteration, z = best[0]  # SLSQP passed a better design that kept every limit
         ended = "a design that breaks a limit" if breaks else f"a worse design ({followed:.6g})"

@@ -192,7 +192,7 @@ def _table(value, where: str, known: tuple[str, ...]) -> dict:
 def _device_fit(value, source: str) -> str:
     try:
         resolved_fit(value, None, None)  # the one check of the value
-    except (InvalidInputError, TypeError):
+    except InvalidInputError:
         raise InvalidInputError(f"{source}: device_fit must be one of {', '.join(DEVICE_FITS)}, "
                                 f"got {value!r}") from None
     return value

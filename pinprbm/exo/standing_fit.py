@@ -72,17 +72,21 @@ class StandingFit:
     shifts: dict[str, np.ndarray]
     tilt_deg: float
 
+    @property
+    def shifts_mm(self) -> dict[str, float]:
+        """Held tip name -> how far its point moved [mm]."""
+        return {name: float(1e3 * np.linalg.norm(shift)) for name, shift in self.shifts.items()}
+
     def describe(self) -> str:
         """The mounts' shifts, one clause each (``left_foot 67 mm``)."""
-        return ", ".join(f"{name} {1e3 * np.linalg.norm(shift):.0f} mm"
-                         for name, shift in self.shifts.items())
+        return ", ".join(f"{name} {shift:.0f} mm" for name, shift in self.shifts_mm.items())
 
     def as_dict(self) -> dict:
         """The report's entry: the posture's tilt [deg], each held tip's point and shift [m]."""
         tips = {tip.name: {"human_frame": tip.human_frame,
                            "point_m": self.points[tip.name].tolist(),
                            "shift_m": self.shifts[tip.name].tolist(),
-                           "shift_mm": float(1e3 * np.linalg.norm(self.shifts[tip.name]))}
+                           "shift_mm": self.shifts_mm[tip.name]}
                 for tip in self.fitting.held_tips}
         return {"tilt_deg": self.tilt_deg, "held_tips": tips}
 

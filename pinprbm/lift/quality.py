@@ -336,12 +336,11 @@ def fit_checks(fit) -> list[Check]:
     Args:
         fit: The fit (:class:`~pinprbm.exo.standing_fit.StandingFit`).
     """
-    name, shift = max(((n, float(np.linalg.norm(s))) for n, s in fit.shifts.items()),
-                      key=lambda item: item[1])
+    name, shift = max(fit.shifts_mm.items(), key=lambda item: item[1])
     return [Check("exo_fit_upright", fit.tilt_deg, FIT_TILT_LIMIT, "deg",
                   "tilt from upright of the segment the exoskeleton is worn on, in the posture "
                   "it was fitted to the subject in (the trial's first frame)"),
-            Check("exo_fit_shift", 1e3 * shift, FIT_SHIFT_LIMIT, "mm",
+            Check("exo_fit_shift", shift, FIT_SHIFT_LIMIT, "mm",
                   f"largest move of a mount to fit the exoskeleton to the subject ({name})",
                   warning=True)]
 
